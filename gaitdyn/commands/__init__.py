@@ -1,0 +1,1 @@
+"""Subcommands of the ``gaitdyn`` command, one module each (see :mod:`gaitdyn.cli`)."""

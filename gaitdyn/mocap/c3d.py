@@ -1,0 +1,282 @@
+"""C3D reader on top of ezc3d.
+
+What the reader does with the file, in order:
+
+- markers: POINT:LABELS (+ LABELS2, LABELS3 …) truncated to POINT:USED, empty labels named
+  ``POINT<i>``, repeated labels made unique with ``_2``, ``_3`` suffixes; converted to metres with
+  POINT:UNITS; samples with a negative residual are NaN (ezc3d's convention). Labels listed in
+  POINT:ANGLES/FORCES/MOMENTS/POWERS are model outputs, not markers: they go to
+  :attr:`Trial.model_outputs`, unconverted.
+- time: ``(first_frame + i) / point_rate`` with ezc3d's 0-based first frame (header first field −
+  1), the clock of EVENT:TIMES (a Vicon file with first frame 62 starts at 0.62 s).
+- force platforms (Types 2, 3, 4) through ``ezc3d.c3d(path, extract_forceplat_data=True)``:
+  ezc3d returns force and moment in the lab axes, the moment about the plate's surface centre
+  (ezc3d negates FORCE_PLATFORM:ORIGIN when its z > 0 so that the origin always points from the
+  transducer up to the surface; the files in the test suite have z ≤ 0, so nothing is flipped).
+  Units: force must be N; the moment unit is force unit × POINT:UNITS (``Nmm`` for mm), which the
+  reader checks against ANALOG:UNITS of the plate channels. The force is made the reaction ON
+  THE SUBJECT: the plate normal is oriented towards the markers (the body is above the plate) and
+  the force is negated if its mean loaded component along that normal is negative.
+- rates: analog-derived plate data are brought to the point rate by a boxcar mean over one
+  point period centred on each point frame (:func:`gaitdyn.mocap.filters.resample_to_points`);
+  the centre of pressure and free moment are then computed from the resampled force and moment
+  (never averaged themselves), and set to NaN where the vertical force is at most the threshold.
+- events: EVENT:CONTEXTS/LABELS/TIMES, times as [minutes, seconds] rows; an empty label with a
+  context such as ``LHS``/``RTO`` becomes ('Foot Strike', 'Left') / ('Foot Off', 'Right').
+- PROCESSING:Bodymass (kg) and Height (mm when > 3, else m) become subject mass and height.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+
+from gaitdyn.errors import FileFormatError
+from gaitdyn.mocap.filters import resample_to_points
+from gaitdyn.mocap.trial import Event, ForcePlate, Trial
+
+__all__ = ["read_c3d", "unique_labels", "LENGTH_UNITS"]
+
+#: Metres per unit of length strings found in C3D files.
+LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "dm": 0.1, "in": 0.0254}
+_SHORT_EVENTS = {"HS": "Foot Strike", "FS": "Foot Strike", "TO": "Foot Off", "FO": "Foot Off"}
+_SIDES = {"L": "Left", "R": "Right"}
+
+
+def unique_labels(labels, *, prefix: str = "POINT") -> list[str]:
+    """Strip labels, name empty ones ``<prefix><i>`` and suffix repeats with ``_2``, ``_3`` ….
+
+    Examples
+    --------
+    >>> unique_labels(["RKNE", "RANK", "RKNE", " ", "RKNE"])
+    ['RKNE', 'RANK', 'RKNE_2', 'POINT4', 'RKNE_3']
+    """
+    out: list[str] = []
+    seen: dict[str, int] = {}
+    taken = set()
+    for i, lab in enumerate(labels):
+        lab = str(lab).strip() or f"{prefix}{i + 1}"
+        if lab in taken:
+            k = seen.get(lab, 1) + 1
+            while f"{lab}_{k}" in taken:
+                k += 1
+            seen[lab] = k
+            lab = f"{lab}_{k}"
+        taken.add(lab)
+        out.append(lab)
+    return out
+
+
+def _param(params, group, name, default=None):
+    try:
+        return params[group][name]["value"]
+    except KeyError:
+        return default
+
+
+def _all_labels(params, group, used):
+    labels = list(_param(params, group, "LABELS", []) or [])
+    k = 2
+    while len(labels) < used and _param(params, group, f"LABELS{k}") is not None:
+        labels += list(_param(params, group, f"LABELS{k}"))
+        k += 1
+    labels = labels[:used]
+    labels += [""] * (used - len(labels))
+    return labels
+
+
+def _check_magic(path: Path):
+    if not path.is_file():
+        raise FileFormatError(f"{path}: no such file; give the path of a .c3d file")
+    with open(path, "rb") as fh:
+        head = fh.read(512)
+    if len(head) < 512 or head[1] != 0x50:
+        raise FileFormatError(
+            f"{path}: not a C3D file (byte 2 of the header is not 0x50); "
+            "check the file name or re-export it from the capture software"
+        )
+
+
+def _events(params) -> list[Event]:
+    used = int(np.ravel(_param(params, "EVENT", "USED", [0]))[0] or 0)
+    if used == 0:
+        return []
+    contexts = list(_param(params, "EVENT", "CONTEXTS", []) or [])
+    labels = list(_param(params, "EVENT", "LABELS", []) or [])
+    times = np.asarray(_param(params, "EVENT", "TIMES", []), dtype=float)
+    if times.ndim == 1:  # a single row: seconds only
+        times = np.vstack([np.zeros_like(times), times])
+    seconds = 60.0 * times[0] + times[1]
+    events = []
+    for i in range(min(used, seconds.size)):
+        ctx = contexts[i].strip() if i < len(contexts) else ""
+        lab = labels[i].strip() if i < len(labels) else ""
+        m = re.fullmatch(r"([LR])(HS|FS|TO|FO)", ctx.upper())
+        if not lab and m:
+            ctx, lab = _SIDES[m.group(1)], _SHORT_EVENTS[m.group(2)]
+        events.append(Event(lab, ctx, float(seconds[i])))
+    return sorted(events, key=lambda e: e.time)
+
+
+def _plate(pl, k, params, analog_units, markers_mean, ratio, n_frames, threshold, path):
+    ptype = int(np.ravel(_param(params, "FORCE_PLATFORM", "TYPE"))[k])
+    pos_unit = str(pl["unit_position"]).strip()
+    if pos_unit not in LENGTH_UNITS:
+        raise FileFormatError(f"{path}: plate {k + 1}: unknown position unit {pos_unit!r}")
+    if str(pl["unit_force"]).strip() != "N":
+        raise FileFormatError(f"{path}: plate {k + 1}: force unit {pl['unit_force']!r}, not N")
+    lscale = LENGTH_UNITS[pos_unit]
+    channels = np.asarray(_param(params, "FORCE_PLATFORM", "CHANNEL"))
+    channels = channels.reshape(channels.shape[0], -1)[:, k] - 1
+    units = [analog_units[c] if c < len(analog_units) else "" for c in channels]
+    n_force = 8 if ptype == 3 else 3
+    expect_m = "N" + pos_unit
+    for j, u in enumerate(units[:6] if ptype != 3 else units):
+        want = "N" if (ptype == 3 or j < n_force) else expect_m
+        if u.strip() and u.strip().replace("·", "").replace(".", "") != want:
+            raise FileFormatError(
+                f"{path}: plate {k + 1} (type {ptype}) channel {channels[j] + 1} is in {u!r}, "
+                f"expected {want!r}; uncalibrated (V) or mixed units are not supported"
+            )
+    force = resample_to_points(np.asarray(pl["force"], float).T, ratio)[:n_frames]
+    moment = resample_to_points(np.asarray(pl["moment"], float).T, ratio)[:n_frames] * lscale
+    corners = np.asarray(pl["corners"], float).T * lscale
+    centre = corners.mean(axis=0)
+    n = np.cross(corners[0] - corners[1], corners[0] - corners[3])
+    n /= np.linalg.norm(n)
+    if markers_mean is not None and np.dot(markers_mean - centre, n) < 0:
+        n = -n  # the body is above the plate
+    fn = force @ n
+    loaded = np.abs(fn) > threshold
+    if loaded.any() and np.mean(fn[loaded]) < 0:  # ezc3d gave the force on the plate
+        force, moment, fn = -force, -moment, -fn
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = np.cross(n, moment) / fn[:, None]
+    cop = centre + rel
+    free = np.outer(np.einsum("ij,j->i", moment - np.cross(rel, force), n), n)
+    cop[~loaded] = np.nan
+    free[~loaded] = np.nan
+    origin = np.asarray(pl["origin"], float) * lscale
+    return ForcePlate(force, moment, free, cop, corners, origin, ptype, threshold)
+
+
+def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
+    """Read a C3D file into a :class:`~gaitdyn.mocap.trial.Trial` (lab axes, SI units).
+
+    Parameters
+    ----------
+    path : str or Path
+        The C3D file.
+    cop_threshold : float, optional
+        Vertical force (N) above which a plate counts as loaded; the centre of pressure and free
+        moment are NaN elsewhere. Default 20 N.
+
+    Returns
+    -------
+    Trial
+        Markers in m, forces in N, moments in N·m, time in s; ``lab_to_isb`` is None.
+
+    Raises
+    ------
+    FileFormatError
+        The file is not C3D, is truncated, or its plates use units the reader cannot convert.
+
+    Examples
+    --------
+    >>> trial = read_c3d("walk.c3d")  # doctest: +SKIP
+    >>> trial.forceplates[0].force.shape == (trial.n_frames, 3)  # doctest: +SKIP
+    True
+    """
+    import ezc3d
+
+    path = Path(path)
+    _check_magic(path)
+    try:
+        c = ezc3d.c3d(str(path), extract_forceplat_data=True)
+    except Exception as exc:  # ezc3d raises RuntimeError/OSError/ValueError
+        try:
+            c = ezc3d.c3d(str(path))
+        except Exception:
+            raise FileFormatError(f"{path}: cannot be read as C3D ({exc})") from exc
+        raise FileFormatError(f"{path}: force platforms cannot be read ({exc})") from exc
+    params, header = c["parameters"], c["header"]
+    rate = float(header["points"]["frame_rate"])
+    first = int(header["points"]["first_frame"])
+    n_expected = int(header["points"]["last_frame"]) - first + 1
+    pts = np.asarray(c["data"]["points"], float)
+    n = pts.shape[2]
+    if n < n_expected:
+        raise FileFormatError(
+            f"{path}: truncated: {n} of {n_expected} frames could be read; re-export the file"
+        )
+    used = pts.shape[1]
+    labels = unique_labels(_all_labels(params, "POINT", used))
+    unit = str((_param(params, "POINT", "UNITS", ["mm"]) or ["mm"])[0]).strip() or "mm"
+    if unit not in LENGTH_UNITS:
+        raise FileFormatError(f"{path}: POINT:UNITS {unit!r} is not a length unit")
+    scale = LENGTH_UNITS[unit]
+    outputs = {}
+    output_units = {}
+    for group, ukey in (("ANGLES", "ANGLE_UNITS"), ("FORCES", "FORCE_UNITS"),
+                        ("MOMENTS", "MOMENT_UNITS"), ("POWERS", "POWER_UNITS")):
+        names = {str(s).strip() for s in (_param(params, "POINT", group, []) or [])}
+        u = str((_param(params, "POINT", ukey, [""]) or [""])[0]).strip()
+        for lab in names:
+            output_units[lab] = u
+    markers = {}
+    xyz = pts[:3].transpose(1, 2, 0)  # (labels, N, 3)
+    for i, lab in enumerate(labels):
+        if lab in output_units:
+            outputs[lab] = xyz[i].copy()
+        else:
+            markers[lab] = xyz[i] * scale
+    output_units = {k: v for k, v in output_units.items() if k in outputs}
+    time = (first + np.arange(n)) / rate
+
+    analogs, analog_units, analog_rate = {}, {}, None
+    an = np.asarray(c["data"]["analogs"], float)
+    ratio = 1
+    if an.size:
+        analog_rate = float(header["analogs"]["frame_rate"])
+        ratio = analog_rate / rate
+        an = an[0]
+        alabels = unique_labels(_all_labels(params, "ANALOG", an.shape[0]), prefix="ANALOG")
+        aunits = list(_param(params, "ANALOG", "UNITS", []) or [])
+        aunits += [""] * (len(alabels) - len(aunits))
+        analogs = {lab: an[i] for i, lab in enumerate(alabels)}
+        analog_units = {lab: str(aunits[i]).strip() for i, lab in enumerate(alabels)}
+    else:
+        aunits = []
+
+    finite = np.concatenate([m for m in markers.values()] or [np.zeros((0, 3))])
+    finite = finite[np.isfinite(finite).all(axis=1)]
+    mean_pos = finite.mean(axis=0) if len(finite) else None
+    plates = [
+        _plate(pl, k, params, [str(u).strip() for u in aunits], mean_pos, ratio, n,
+               cop_threshold, path)
+        for k, pl in enumerate(c["data"].get("platform", []))
+    ]
+
+    mass = _param(params, "PROCESSING", "Bodymass")
+    height = _param(params, "PROCESSING", "Height")
+    mass = float(np.ravel(mass)[0]) if mass is not None and np.size(mass) else None
+    height = float(np.ravel(height)[0]) if height is not None and np.size(height) else None
+    if height is not None and height > 3.0:
+        height /= 1000.0
+    if mass is not None and mass <= 0:
+        mass = None
+    if height is not None and height <= 0:
+        height = None
+    extra = {}
+    for key, val in (params.get("PROCESSING") or {}).items():
+        v = val.get("value") if isinstance(val, dict) else None
+        if v is not None and np.size(v) == 1 and not isinstance(v, list):
+            extra[key] = float(np.ravel(v)[0])
+    return Trial(
+        markers=markers, point_rate=rate, time=time, analogs=analogs, analog_rate=analog_rate,
+        forceplates=plates, events=_events(params), subject_mass=mass, subject_height=height,
+        source=path, lab_to_isb=None, analog_units=analog_units, model_outputs=outputs,
+        model_output_units=output_units, parameters=extra,
+    )

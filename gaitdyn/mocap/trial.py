@@ -1,0 +1,241 @@
+"""The :class:`Trial` container: markers, analogs, force plates and events of one recording.
+
+Units are SI throughout (m, s, N, N·m, kg). Time is on the first axis of every array. A trial read
+from a file stays in that file's laboratory axes (``lab_to_isb is None``) until
+:meth:`Trial.to_isb` rotates it into ISB axes (X forward, Y up, Z right).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = ["Event", "ForcePlate", "Trial"]
+
+
+class Event(NamedTuple):
+    """A gait event.
+
+    Attributes
+    ----------
+    label : str
+        What happened, e.g. ``'Foot Strike'`` or ``'Foot Off'``.
+    context : str
+        Which side, ``'Left'``, ``'Right'`` or ``'General'``.
+    time : float
+        Time of the event (s), on the same clock as :attr:`Trial.time`.
+    """
+
+    label: str
+    context: str
+    time: float
+
+
+@dataclass
+class ForcePlate:
+    """One force platform, resampled to the point (marker) rate.
+
+    Attributes
+    ----------
+    force : ndarray, shape (N, 3)
+        Ground reaction force acting ON THE SUBJECT (N), in the trial's axes. Its vertical
+        component is positive (upwards) when someone stands on the plate.
+    moment : ndarray, shape (N, 3)
+        Moment of the ground reaction about the plate's surface centre :attr:`centre` (N·m).
+    free_moment : ndarray, shape (N, 3)
+        Free moment about the centre of pressure (N·m); it lies along the plate normal.
+        NaN where the plate is unloaded.
+    cop : ndarray, shape (N, 3)
+        Centre of pressure on the plate surface (m); NaN where ``|vertical force| <= threshold``.
+    corners : ndarray, shape (4, 3)
+        Plate corners (m) in FORCE_PLATFORM:CORNERS order.
+    origin : ndarray, shape (3,)
+        FORCE_PLATFORM:ORIGIN as stored in the file (m, plate axes); kept for reference only.
+    type : int
+        C3D force-platform type (2, 3 or 4).
+    cop_threshold : float
+        Vertical-force threshold (N) used to define the loaded samples.
+    """
+
+    force: np.ndarray
+    moment: np.ndarray
+    free_moment: np.ndarray
+    cop: np.ndarray
+    corners: np.ndarray
+    origin: np.ndarray
+    type: int
+    cop_threshold: float = 20.0
+
+    @property
+    def centre(self) -> np.ndarray:
+        """Centre of the plate's top surface (m), the mean of the corners."""
+        return self.corners.mean(axis=0)
+
+    @property
+    def normal(self) -> np.ndarray:
+        """Unit normal of the plate surface, oriented so the mean loaded force has ``F·n > 0``."""
+        c = self.corners
+        n = np.cross(c[0] - c[1], c[0] - c[3])
+        n = n / np.linalg.norm(n)
+        fn = self.force @ n
+        loaded = np.abs(fn) > self.cop_threshold
+        if loaded.any() and np.mean(fn[loaded]) < 0:
+            n = -n
+        return n
+
+    @property
+    def vertical_force(self) -> np.ndarray:
+        """Force component along :attr:`normal` (N), shape (N,)."""
+        return self.force @ self.normal
+
+    @property
+    def loaded(self) -> np.ndarray:
+        """Boolean mask, shape (N,), of samples where the vertical force exceeds the threshold."""
+        return np.abs(self.vertical_force) > self.cop_threshold
+
+    def rotated(self, rotation: np.ndarray) -> ForcePlate:
+        """Return a copy with every vector expressed in new axes, ``v_new = rotation @ v``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> fp = ForcePlate(np.array([[0., 0, 700]]), np.zeros((1, 3)), np.zeros((1, 3)),
+        ...                 np.zeros((1, 3)), np.eye(4, 3), np.zeros(3), 2)
+        >>> R = np.array([[1., 0, 0], [0, 0, 1], [0, -1, 0]])  # z up -> y up
+        >>> fp.rotated(R).force
+        array([[  0., 700.,   0.]])
+        """
+        rot = np.asarray(rotation, dtype=float)
+        return dataclasses.replace(
+            self,
+            force=self.force @ rot.T,
+            moment=self.moment @ rot.T,
+            free_moment=self.free_moment @ rot.T,
+            cop=self.cop @ rot.T,
+            corners=self.corners @ rot.T,
+        )
+
+
+@dataclass
+class Trial:
+    """One motion-capture recording.
+
+    Attributes
+    ----------
+    markers : dict of str to ndarray, shape (N, 3)
+        Marker trajectories (m), NaN where missing; labels made unique (``_2`` suffixes).
+    point_rate : float
+        Marker sampling rate (Hz).
+    time : ndarray, shape (N,)
+        Time of each marker frame (s). For a C3D file, ``time[0] = first_frame / point_rate`` with
+        the 0-based first frame of the header, the clock of the file's EVENT:TIMES.
+    analogs : dict of str to ndarray, shape (N * ratio,)
+        Analog channels in the file's units (see :attr:`analog_units`).
+    analog_rate : float or None
+        Analog sampling rate (Hz).
+    forceplates : list of ForcePlate
+        Force platforms at the point rate.
+    events : list of Event
+        Gait events, sorted by time.
+    subject_mass, subject_height : float or None
+        Body mass (kg) and height (m) when the file stores them.
+    source : Path or None
+        File the trial was read from.
+    lab_to_isb : ndarray, shape (3, 3), or None
+        Rotation already applied (``v_isb = lab_to_isb @ v_lab``), None while in lab axes.
+    analog_units : dict of str to str
+        Unit string of each analog channel as stored.
+    model_outputs : dict of str to ndarray
+        Model outputs a C3D stores as points (POINT:ANGLES, FORCES, MOMENTS, POWERS), in the file's
+        units, unrotated; see :attr:`model_output_units`.
+    model_output_units : dict of str to str
+    parameters : dict
+        Extra scalar parameters (e.g. PROCESSING values) in the file's units.
+    """
+
+    markers: dict[str, np.ndarray]
+    point_rate: float
+    time: np.ndarray
+    analogs: dict[str, np.ndarray] = field(default_factory=dict)
+    analog_rate: float | None = None
+    forceplates: list[ForcePlate] = field(default_factory=list)
+    events: list[Event] = field(default_factory=list)
+    subject_mass: float | None = None
+    subject_height: float | None = None
+    source: Path | None = None
+    lab_to_isb: np.ndarray | None = None
+    analog_units: dict[str, str] = field(default_factory=dict)
+    model_outputs: dict[str, np.ndarray] = field(default_factory=dict)
+    model_output_units: dict[str, str] = field(default_factory=dict)
+    parameters: dict = field(default_factory=dict)
+
+    @property
+    def n_frames(self) -> int:
+        """Number of marker frames."""
+        return len(self.time)
+
+    @property
+    def labels(self) -> list[str]:
+        """Marker labels in file order."""
+        return list(self.markers)
+
+    @classmethod
+    def from_c3d(cls, path, *, cop_threshold: float = 20.0) -> Trial:
+        """Read a C3D file (see :func:`gaitdyn.mocap.c3d.read_c3d`).
+
+        Examples
+        --------
+        >>> trial = Trial.from_c3d("walk.c3d")  # doctest: +SKIP
+        >>> trial.markers["RHEE"].shape  # doctest: +SKIP
+        (493, 3)
+        """
+        from gaitdyn.mocap.c3d import read_c3d
+
+        return read_c3d(path, cop_threshold=cop_threshold)
+
+    @classmethod
+    def from_trc(cls, path) -> Trial:
+        """Read an OpenSim TRC marker file (see :func:`gaitdyn.mocap.opensim.read_trc`).
+
+        Examples
+        --------
+        >>> trial = Trial.from_trc("walk.trc")  # doctest: +SKIP
+        """
+        from gaitdyn.mocap.opensim import read_trc
+
+        markers, time, header = read_trc(path)
+        rate = float(header.get("DataRate", 1.0 / np.median(np.diff(time)) if len(time) > 1 else 1))
+        return cls(markers=markers, point_rate=rate, time=time, source=Path(path))
+
+    def to_isb(self, mapping=None, *, markers=None) -> Trial:
+        """Return the trial rotated into ISB axes (see :func:`gaitdyn.mocap.frames.lab_to_isb`).
+
+        Examples
+        --------
+        >>> isb = trial.to_isb()  # doctest: +SKIP
+        >>> isb.lab_to_isb  # doctest: +SKIP
+        """
+        from gaitdyn.mocap.frames import apply_rotation, lab_to_isb
+
+        if self.lab_to_isb is not None and mapping is None:
+            return self
+        rot, _ = lab_to_isb(self, mapping, markers=markers)
+        return apply_rotation(self, rot)
+
+    def event_times(self, label: str, context: str) -> np.ndarray:
+        """Times (s) of the events with this label and context, sorted.
+
+        Examples
+        --------
+        >>> t = Trial({}, 100.0, np.arange(3) / 100,
+        ...           events=[Event("Foot Strike", "Left", 0.01)])
+        >>> t.event_times("Foot Strike", "Left")
+        array([0.01])
+        """
+        return np.sort(
+            np.array([e.time for e in self.events if e.label == label and e.context == context])
+        )
