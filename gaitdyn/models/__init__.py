@@ -11,7 +11,7 @@ The URDF is the single source of truth of a model's geometry and inertia.
 
 from gaitdyn.models.loading import LoadedModel, load, load_yourdfpy
 from gaitdyn.models.subject import JOINT_LIMITS, body5, body7, leg3
-from gaitdyn.models.walkers import CompassParams, KneedParams, compass, kneed
+from gaitdyn.models.walkers import CompassParams, KneedParams, compass, compass_floating, kneed, kneed_floating
 
 #: Subject-model builders by name (what ``gaitdyn model --model`` accepts).
 SUBJECT_MODELS = {"leg3": leg3, "body5": body5, "body7": body7}
@@ -25,7 +25,9 @@ __all__ = [
     "body5",
     "body7",
     "compass",
+    "compass_floating",
     "kneed",
+    "kneed_floating",
     "leg3",
     "load",
     "load_yourdfpy",

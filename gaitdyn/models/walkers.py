@@ -14,6 +14,12 @@ measured from the vertical, counter-clockwise about +Z positive (X forward, Y up
 - for the kneed walker, ``q[2]`` (``knee``) is the swing shank relative to the swing thigh,
   0 with the knee straight and negative in flexion (the knee locks at 0: the knee strike).
 
+``compass_floating`` and ``kneed_floating`` are the same walkers with a planar floating base at the
+hip and two identical full legs (``leg_a``, ``leg_b``; each kneed leg has its knee): a model whose
+configuration can show successive steps with the legs swapping roles, for the replay. Their
+configuration is ``[x_hip, y_hip, cos, sin, hip_b, (knee_a, knee_b)]`` with the rotation the
+absolute angle of leg A (foot -> hip line from the vertical) and ``hip_b`` leg B relative to A.
+
 Point masses have zero rotational inertia: the link inertias are positive semi-definite, not
 definite, which Pinocchio's algorithms accept since every mass sits off its joint axis.
 """
@@ -178,4 +184,59 @@ def kneed(m_h: float = 0.5, m_t: float = 0.5, m_s: float = 0.05, a1: float = 0.3
     u.joint("knee", "revolute", "swing_thigh", "swing_shank", xyz=(0.0, -p.l_t, 0.0),
             limits=(-math.pi / 2, 0.0))
     u.frame("swing_foot", "swing_shank", (0.0, -p.l_s, 0.0))
+    return u.to_xml()
+
+
+def compass_floating(m: float = 5.0, m_H: float = 10.0, a: float = 0.5, b: float = 0.5, *,
+                     name: str = "compass_floating") -> str:
+    """The compass walker with a planar base at the hip and legs ``leg_a``, ``leg_b`` (for replay).
+
+    Examples
+    --------
+    >>> from gaitdyn.models import load
+    >>> load(compass_floating()).model.nq
+    5
+    """
+    p = CompassParams(m, m_H, a, b)
+    u = UrdfBuilder(name)
+    u.link("world")
+    u.link("leg_a", mass=p.m, com=(0.0, -p.b, 0.0))
+    _rod(u, "leg_a", 0.0, -p.l, _STANCE_RGBA)
+    u.joint("root", "planar", "world", "leg_a")
+    _point_mass(u, "hip_mass", "leg_a", p.m_H, (0.0, 0.0, 0.0), 0.06, _HIP_RGBA)
+    u.frame("foot_a", "leg_a", (0.0, -p.l, 0.0))
+    u.link("leg_b", mass=p.m, com=(0.0, -p.b, 0.0))
+    _rod(u, "leg_b", 0.0, -p.l, _SWING_RGBA)
+    u.joint("hip_b", "revolute", "leg_a", "leg_b", limits=(-math.pi, math.pi))
+    u.frame("foot_b", "leg_b", (0.0, -p.l, 0.0))
+    return u.to_xml()
+
+
+def kneed_floating(m_h: float = 0.5, m_t: float = 0.5, m_s: float = 0.05, a1: float = 0.375, b1: float = 0.125,
+                   a2: float = 0.175, b2: float = 0.325, *, name: str = "kneed_floating") -> str:
+    """The kneed walker with a planar base at the hip and two kneed legs ``a``, ``b`` (for replay).
+
+    Examples
+    --------
+    >>> from gaitdyn.models import load
+    >>> load(kneed_floating()).model.nq
+    7
+    """
+    p = KneedParams(m_h, m_t, m_s, a1, b1, a2, b2)
+    u = UrdfBuilder(name)
+    u.link("world")
+    for leg, rgba in (("a", _STANCE_RGBA), ("b", _SWING_RGBA)):
+        thigh = f"thigh_{leg}"
+        u.link(thigh, mass=p.m_t, com=(0.0, -p.b2, 0.0))
+        _rod(u, thigh, 0.0, -p.l_t, rgba)
+        if leg == "a":
+            u.joint("root", "planar", "world", thigh)
+            _point_mass(u, "hip_mass", thigh, p.m_h, (0.0, 0.0, 0.0), 0.05, _HIP_RGBA)
+        else:
+            u.joint("hip_b", "revolute", "thigh_a", thigh, limits=(-math.pi, math.pi))
+        shank = f"shank_{leg}"
+        u.link(shank, mass=p.m_s, com=(0.0, -p.b1, 0.0))
+        _rod(u, shank, 0.0, -p.l_s, rgba)
+        u.joint(f"knee_{leg}", "revolute", thigh, shank, xyz=(0.0, -p.l_t, 0.0), limits=(-math.pi / 2, 0.0))
+        u.frame(f"foot_{leg}", shank, (0.0, -p.l_s, 0.0))
     return u.to_xml()

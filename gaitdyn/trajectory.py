@@ -1,0 +1,93 @@
+"""A model trajectory on disk: what the replay reads and every producer writes.
+
+A trajectory is one ``.npz`` file holding
+
+``urdf``
+    the model's URDF text (so the file replays on its own);
+``time``
+    (N,) s;
+``q``
+    (N, nq) Pinocchio configurations of that model;
+``forces/<frame>``, ``cops/<frame>`` (optional)
+    (N, 3) ground reaction force (N) and centre of pressure (m, world frame) acting on the named
+    contact frame; NaN rows where the foot is unloaded;
+``slope`` (optional)
+    ground slope, rad, positive downhill in +X (the ground plane is drawn tilted);
+``com`` (optional)
+    (N, 3) whole-body CoM, m.
+
+Examples
+--------
+>>> import numpy as np, tempfile, pathlib
+>>> from gaitdyn.models import compass
+>>> t = Trajectory(compass(), np.linspace(0, 1, 11), np.zeros((11, 2)))
+>>> path = pathlib.Path(tempfile.mkdtemp()) / "walk.npz"
+>>> t.save(path)
+>>> Trajectory.load(path).q.shape
+(11, 2)
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from gaitdyn.errors import FileFormatError, InputShapeError
+from gaitdyn.io import atomic_write
+
+
+@dataclass
+class Trajectory:
+    """Configurations of one model over time, with optional contact forces (see the module doc)."""
+
+    urdf: str
+    time: np.ndarray
+    q: np.ndarray
+    forces: dict[str, np.ndarray] = field(default_factory=dict)
+    cops: dict[str, np.ndarray] = field(default_factory=dict)
+    slope: float = 0.0
+    com: np.ndarray | None = None
+
+    def __post_init__(self):
+        self.time = np.asarray(self.time, dtype=float)
+        self.q = np.atleast_2d(np.asarray(self.q, dtype=float))
+        n = self.time.shape[0]
+        if self.time.ndim != 1 or self.q.shape[0] != n:
+            raise InputShapeError(f"time has {n} samples but q has {self.q.shape[0]} rows")
+        for name, arr in (*self.forces.items(), *self.cops.items()):
+            if np.shape(arr) != (n, 3):
+                raise InputShapeError(f"contact array for {name!r} must be ({n}, 3), got {np.shape(arr)}")
+
+    @property
+    def rate(self) -> float:
+        """Mean sample rate, Hz."""
+        return (len(self.time) - 1) / (self.time[-1] - self.time[0]) if len(self.time) > 1 else 1.0
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write the trajectory as one ``.npz`` (atomically)."""
+        arrays = {"urdf": np.array(self.urdf), "time": self.time, "q": self.q, "slope": np.array(self.slope)}
+        for name, arr in self.forces.items():
+            arrays[f"forces/{name}"] = np.asarray(arr, float)
+        for name, arr in self.cops.items():
+            arrays[f"cops/{name}"] = np.asarray(arr, float)
+        if self.com is not None:
+            arrays["com"] = np.asarray(self.com, float)
+        with atomic_write(path, "wb") as fh:
+            np.savez_compressed(fh, **arrays)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Trajectory:
+        """Read a trajectory written by :meth:`save`."""
+        path = Path(path)
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                keys = set(z.files)
+                forces = {k.split("/", 1)[1]: z[k] for k in keys if k.startswith("forces/")}
+                cops = {k.split("/", 1)[1]: z[k] for k in keys if k.startswith("cops/")}
+                return cls(str(z["urdf"]), z["time"], z["q"], forces, cops, float(z["slope"]),
+                           z["com"] if "com" in keys else None)
+        except (OSError, KeyError, ValueError) as exc:
+            raise FileFormatError(f"{path} is not a gaitdyn trajectory (.npz): {exc}") from exc
