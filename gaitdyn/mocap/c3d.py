@@ -16,7 +16,8 @@ What the reader does with the file, in order:
   Units: force must be N; the moment unit is force unit × POINT:UNITS (``Nmm`` for mm), which the
   reader checks against ANALOG:UNITS of the plate channels. The force is made the reaction ON
   THE SUBJECT: the plate normal is oriented towards the markers (the body is above the plate) and
-  the force is negated if its mean loaded component along that normal is negative.
+  the force is negated if its mean loaded component along that normal is negative. The stored
+  moment is about the lab origin.
 - rates: analog-derived plate data are brought to the point rate by a boxcar mean over one
   point period centred on each point frame (:func:`gaitdyn.mocap.filters.resample_to_points`);
   the centre of pressure and free moment are then computed from the resampled force and moment
@@ -29,6 +30,7 @@ What the reader does with the file, in order:
 from __future__ import annotations
 
 import re
+import struct
 from pathlib import Path
 
 import numpy as np
@@ -97,6 +99,33 @@ def _check_magic(path: Path):
             f"{path}: not a C3D file (byte 2 of the header is not 0x50); "
             "check the file name or re-export it from the capture software"
         )
+    with open(path, "rb") as fh:
+        fh.seek(max(head[0] - 1, 0) * 512)
+        phead = fh.read(4)
+    endian = ">" if len(phead) == 4 and phead[3] == 86 else "<"  # 86: MIPS, big-endian
+    first, last = struct.unpack(endian + "HH", head[6:10])
+    return last - first + 1 if 0 < first <= last < 65535 else None
+
+
+def _check_size(path, params, header, n_frames):
+    """Raise when the file is shorter than its parameters say (ezc3d reads what is there)."""
+    start = int(np.ravel(_param(params, "POINT", "DATA_START", [0]))[0])
+    scale = float(np.ravel(_param(params, "POINT", "SCALE", [-1.0]))[0])
+    if start <= 0:
+        return
+    word = 4 if scale < 0 else 2
+    n_points = int(header["points"]["size"])
+    n_analog = int(header["analogs"]["size"]) * int(
+        round(header["analogs"]["frame_rate"] / header["points"]["frame_rate"])
+        if header["analogs"]["size"] else 0
+    )
+    need = (start - 1) * 512 + n_frames * (4 * n_points + n_analog) * word
+    have = path.stat().st_size
+    if have < need:
+        raise FileFormatError(
+            f"{path}: truncated: {have} bytes, but its parameters describe {n_frames} frames "
+            f"needing {need} bytes; re-export or re-copy the file"
+        )
 
 
 def _events(params) -> list[Event]:
@@ -156,6 +185,7 @@ def _plate(pl, k, params, analog_units, markers_mean, ratio, n_frames, threshold
         rel = np.cross(n, moment) / fn[:, None]
     cop = centre + rel
     free = np.outer(np.einsum("ij,j->i", moment - np.cross(rel, force), n), n)
+    moment = moment + np.cross(centre, force)  # about the lab origin
     cop[~loaded] = np.nan
     free[~loaded] = np.nan
     origin = np.asarray(pl["origin"], float) * lscale
@@ -192,7 +222,7 @@ def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
     import ezc3d
 
     path = Path(path)
-    _check_magic(path)
+    n_header = _check_magic(path)
     try:
         c = ezc3d.c3d(str(path), extract_forceplat_data=True)
     except Exception as exc:  # ezc3d raises RuntimeError/OSError/ValueError
@@ -207,6 +237,9 @@ def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
     n_expected = int(header["points"]["last_frame"]) - first + 1
     pts = np.asarray(c["data"]["points"], float)
     n = pts.shape[2]
+    if n_header is not None:  # ezc3d rewrites its header to the frames it could read
+        n_expected = max(n_expected, n_header)
+    _check_size(path, params, header, n_expected)
     if n < n_expected:
         raise FileFormatError(
             f"{path}: truncated: {n} of {n_expected} frames could be read; re-export the file"

@@ -45,7 +45,8 @@ class ForcePlate:
         Ground reaction force acting ON THE SUBJECT (N), in the trial's axes. Its vertical
         component is positive (upwards) when someone stands on the plate.
     moment : ndarray, shape (N, 3)
-        Moment of the ground reaction about the plate's surface centre :attr:`centre` (N·m).
+        Moment of the ground reaction about the ORIGIN of the trial's axes (N·m), so that
+        ``moment = cop × force + free_moment`` where loaded; plates add up directly.
     free_moment : ndarray, shape (N, 3)
         Free moment about the centre of pressure (N·m); it lies along the plate normal.
         NaN where the plate is unloaded.
@@ -79,6 +80,8 @@ class ForcePlate:
     def normal(self) -> np.ndarray:
         """Unit normal of the plate surface, oriented so the mean loaded force has ``F·n > 0``."""
         c = self.corners
+        if not np.isfinite(c).all():  # e.g. read from an OpenSim GRF file: Y up
+            return np.array([0.0, 1.0, 0.0])
         n = np.cross(c[0] - c[1], c[0] - c[3])
         n = n / np.linalg.norm(n)
         fn = self.force @ n

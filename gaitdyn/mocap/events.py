@@ -1,0 +1,209 @@
+"""Gait events (from force plates or marker kinematics), gait cycles and cycle normalisation."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.signal import find_peaks
+
+from gaitdyn.errors import InputShapeError, NoGaitCycleError
+from gaitdyn.mocap.trial import Event
+
+__all__ = ["plate_events", "zeni_events", "gait_cycles", "normalise_cycle", "cycles_mean_sd"]
+
+
+def _crossings(t, f, threshold):
+    """Sub-frame times where ``f`` rises above / falls below ``threshold`` (linear)."""
+    above = f > threshold
+    d = np.diff(above.astype(np.int8))
+    up, down = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+
+    def interp(i):
+        f0, f1 = f[i], f[i + 1]
+        return t[i] + (threshold - f0) / (f1 - f0) * (t[i + 1] - t[i])
+
+    return interp(up), interp(down)
+
+
+def plate_events(trial, *, threshold=20.0, feet=None, min_contact=0.1):
+    """Foot strikes and foot offs where a plate's vertical force crosses ``threshold`` (N).
+
+    Contacts already running at the first frame, or still running at the last, give only the
+    event that is seen. The foot is the side whose ``feet`` marker (default the detected marker
+    set's heels) is nearest the mean centre of pressure during the contact; 'General' when no
+    foot marker is available.
+
+    Parameters
+    ----------
+    trial : Trial
+    threshold : float, optional
+        Vertical force (N), default 20 N.
+    feet : dict, optional
+        ``{'Left': label, 'Right': label}`` of a marker on each foot.
+    min_contact : float, optional
+        Contacts shorter than this (s) are ignored (noise).
+
+    Returns
+    -------
+    list of Event
+
+    Examples
+    --------
+    >>> events = plate_events(trial)  # doctest: +SKIP
+    >>> [e.label for e in events]  # doctest: +SKIP
+    ['Foot Strike', 'Foot Off']
+    """
+    if feet is None:
+        feet = {}
+        for side, cands in (("Left", ("LHEE", "LANK", "LTOE")), ("Right", ("RHEE", "RANK",
+                                                                          "RTOE"))):
+            for c in cands:
+                if c in trial.markers:
+                    feet[side] = c
+                    break
+    t = trial.time
+    events = []
+    for p in trial.forceplates:
+        fz = p.vertical_force
+        fz = np.where(np.isfinite(fz), fz, 0.0)
+        ups, downs = _crossings(t, fz, threshold)
+        if fz[0] > threshold:
+            ups = np.concatenate([[-np.inf], ups])
+        if fz[-1] > threshold:
+            downs = np.concatenate([downs, [np.inf]])
+        for a, b in zip(ups, downs, strict=False):
+            if b - a < min_contact:
+                continue
+            sel = (t >= a) & (t <= b)
+            side = "General"
+            cop = p.cop[sel]
+            good = np.isfinite(cop).all(axis=1)
+            if feet and good.any():
+                centre = cop[good].mean(axis=0)
+                dist = {}
+                for s, lab in feet.items():
+                    m = np.asarray(trial.markers[lab])[sel][good]
+                    ok = np.isfinite(m).all(axis=1)
+                    if ok.any():
+                        dist[s] = np.linalg.norm(m[ok].mean(axis=0) - centre)
+                if dist:
+                    side = min(dist, key=dist.get)
+            if np.isfinite(a):
+                events.append(Event("Foot Strike", side, float(a)))
+            if np.isfinite(b):
+                events.append(Event("Foot Off", side, float(b)))
+    return sorted(events, key=lambda e: e.time)
+
+
+def zeni_events(time, heel, toe, pelvis, *, side="Right", min_interval=0.4, prominence=0.05):
+    """Foot strikes and offs from marker kinematics (Zeni, Richards & Higginson 2008).
+
+    Zeni J.A., Richards J.G., Higginson J.S. (2008), *Two simple methods for determining gait
+    events during treadmill and overground walking using kinematic data*, Gait Posture 27(4),
+    710–714: heel strike at the maxima of the heel's forward position relative to the pelvis
+    (sacrum), toe off at the minima of the toe's forward position relative to it.
+
+    Parameters
+    ----------
+    time : ndarray, shape (N,)
+    heel, toe, pelvis : ndarray, shape (N, 3)
+        Trajectories (m) in ISB axes (X is the walking direction).
+    side : str
+        Context written into the events.
+    min_interval : float
+        Minimum time (s) between two events of the same kind.
+    prominence : float
+        Minimum peak prominence (m).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(0, 3, 0.01)
+    >>> z = np.zeros_like(t)
+    >>> heel = np.column_stack([0.3 * np.sin(2 * np.pi * t), z, z])
+    >>> ev = zeni_events(t, heel, heel, np.zeros((len(t), 3)))
+    >>> [(e.label, round(e.time, 2)) for e in ev][:2]
+    [('Foot Strike', 0.25), ('Foot Off', 0.75)]
+    """
+    time = np.asarray(time, float)
+    rate = 1.0 / np.median(np.diff(time))
+    dist = max(1, int(min_interval * rate))
+    out = []
+    for label, marker, sign in (("Foot Strike", heel, 1.0), ("Foot Off", toe, -1.0)):
+        rel = sign * (np.asarray(marker)[:, 0] - np.asarray(pelvis)[:, 0])
+        ok = np.isfinite(rel)
+        rel = np.where(ok, rel, -np.inf)
+        idx, _ = find_peaks(rel, distance=dist, prominence=prominence)
+        idx = idx[(idx > 0) & (idx < len(rel) - 1)]
+        idx = idx[ok[idx - 1] & ok[idx + 1]]
+        # parabolic sub-frame refinement
+        y0, y1, y2 = rel[idx - 1], rel[idx], rel[idx + 1]
+        den = y0 - 2 * y1 + y2
+        shift = np.where(den != 0, 0.5 * (y0 - y2) / np.where(den == 0, 1, den), 0.0)
+        out += [Event(label, side, float(t)) for t in time[idx] + shift / rate]
+    return sorted(out, key=lambda e: e.time)
+
+
+def gait_cycles(events, side):
+    """(start, end) times of the gait cycles of one side: foot strike to next foot strike.
+
+    Raises
+    ------
+    NoGaitCycleError
+        When fewer than two foot strikes of that side exist.
+
+    Examples
+    --------
+    >>> ev = [Event("Foot Strike", "Left", 0.1), Event("Foot Strike", "Left", 1.2)]
+    >>> gait_cycles(ev, "Left")
+    [(0.1, 1.2)]
+    """
+    strikes = sorted(e.time for e in events if e.label == "Foot Strike" and e.context == side)
+    if len(strikes) < 2:
+        raise NoGaitCycleError(
+            f"{len(strikes)} '{side}' foot strike(s): a gait cycle needs two; detect events with "
+            "plate_events or zeni_events, or check the side name"
+        )
+    return list(zip(strikes[:-1], strikes[1:], strict=True))
+
+
+def normalise_cycle(time, x, /, start, end, *, n=101):
+    """Resample a signal over one cycle to ``n`` points, 0–100 % (linear interpolation).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2, 201)
+    >>> normalise_cycle(t, t**2, 0.0, 1.0, n=3)
+    array([0.  , 0.25, 1.  ])
+    """
+    time = np.asarray(time, float)
+    x = np.asarray(x, float)
+    if x.shape[0] != time.shape[0]:
+        raise InputShapeError(f"time has {time.shape[0]} samples but x has {x.shape[0]}")
+    if start < time[0] or end > time[-1] or end <= start:
+        raise NoGaitCycleError(f"cycle {start}–{end} s lies outside the data {time[0]}–{time[-1]}")
+    tn = np.linspace(start, end, n)
+    flat = x.reshape(x.shape[0], -1)
+    out = np.stack([np.interp(tn, time, flat[:, j]) for j in range(flat.shape[1])], axis=1)
+    return out.reshape((n,) + x.shape[1:])
+
+
+def cycles_mean_sd(time, x, /, cycles, *, n=101):
+    """Mean and standard deviation over cycles of a normalised signal.
+
+    Returns
+    -------
+    mean, sd : ndarray, shape (n, ...)
+    stack : ndarray, shape (n_cycles, n, ...)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 2, 201)
+    >>> m, s, _ = cycles_mean_sd(t, np.sin(2 * np.pi * t), [(0, 1), (1, 2)])
+    >>> float(abs(m[25] - 1)) < 1e-3, float(s.max()) < 1e-9
+    (True, True)
+    """
+    stack = np.stack([normalise_cycle(time, x, a, b, n=n) for a, b in cycles])
+    sd = stack.std(axis=0, ddof=1) if len(stack) > 1 else np.zeros_like(stack[0])
+    return stack.mean(axis=0), sd, stack

@@ -1,0 +1,212 @@
+"""Zero-lag filtering, differentiation and resampling, batched over every column.
+
+Time is on the first axis; any trailing shape (markers ``(N, 3)``, stacks ``(N, k, 3)``) is
+processed in one call, never sample by sample.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import interpolate, ndimage, signal
+
+from gaitdyn.errors import InputShapeError
+
+__all__ = ["butter", "butter_gain", "derivative", "resample", "resample_to_points"]
+
+
+def _as2d(x):
+    x = np.asarray(x, dtype=float)
+    if x.ndim == 0:
+        raise InputShapeError("expected an array with time on the first axis, got a scalar")
+    return x.reshape(x.shape[0], -1), x.shape
+
+
+def _corrected_cutoff(cutoff, rate, order, passes):
+    """Single-pass cutoff (Hz) that puts the ``passes``-pass −3 dB point at ``cutoff``."""
+    c = (2.0 ** (1.0 / passes) - 1.0) ** (1.0 / (2.0 * order))
+    return rate / np.pi * np.arctan(np.tan(np.pi * cutoff / rate) / c)
+
+
+def butter_gain(freq, /, rate, *, cutoff=6.0, order=2, correct=True):
+    """Analytic amplitude gain of :func:`butter` at ``freq`` (Hz).
+
+    The forward–backward pass squares the single-pass digital Butterworth magnitude
+    ``1 / sqrt(1 + (tan(pi f / fs) / tan(pi fc' / fs))**(2 order))``.
+
+    Examples
+    --------
+    >>> round(float(butter_gain(6.0, 100.0, cutoff=6.0)), 6)  # -3 dB at the cutoff
+    0.707107
+    """
+    fc = _corrected_cutoff(cutoff, rate, order, 2) if correct else cutoff
+    ratio = np.tan(np.pi * np.asarray(freq, float) / rate) / np.tan(np.pi * fc / rate)
+    return 1.0 / (1.0 + ratio ** (2 * order))
+
+
+def butter(x, /, rate, *, cutoff=6.0, order=2, correct=True, nan_policy="raise"):
+    """Zero-lag low-pass Butterworth filter (forward and backward pass).
+
+    Parameters
+    ----------
+    x : array_like, shape (N, ...)
+        Signal, time on the first axis; all other axes are filtered at once.
+    rate : float
+        Sampling rate (Hz).
+    cutoff : float, optional
+        Cut-off frequency (Hz) of the combined two-pass filter, default 6 Hz.
+    order : int, optional
+        Order of the single-pass filter, default 2. The forward–backward pass doubles the
+        effective order (a 2nd-order design gives a 4th-order zero-lag response) and lowers the
+        −3 dB point; with ``correct=True`` the design cutoff is raised by
+        ``C = (2**(1/2) - 1)**(1/(2 order))`` (Robertson & Dowling 2003; Winter 2009, §3.4.4.3),
+        pre-warped: ``fc' = fs/pi * arctan(tan(pi fc / fs) / C)``, so the filtered signal is
+        exactly −3 dB (gain 1/√2) at ``cutoff``.
+    correct : bool, optional
+        Apply the two-pass correction above (default True).
+    nan_policy : {'raise', 'omit'}, optional
+        NaN in ``x`` raises :class:`InputShapeError` (fill gaps first), or with ``'omit'`` each
+        finite run of each column is filtered on its own and NaN stay NaN.
+
+    Returns
+    -------
+    ndarray
+        Filtered signal, same shape as ``x``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(0, 2, 0.01)
+    >>> y = butter(np.sin(2 * np.pi * t) + np.sin(2 * np.pi * 30 * t), 100.0, cutoff=6.0)
+    >>> bool(np.abs(y - np.sin(2 * np.pi * t))[50:150].max() < 0.01)
+    True
+    """
+    x2, shape = _as2d(x)
+    if not 0 < cutoff < rate / 2:
+        raise InputShapeError(f"cutoff {cutoff} Hz must lie between 0 and rate/2 = {rate / 2} Hz")
+    fc = _corrected_cutoff(cutoff, rate, order, 2) if correct else cutoff
+    if fc >= rate / 2:
+        raise InputShapeError(f"corrected cutoff {fc:.3g} Hz reaches Nyquist; lower the cutoff")
+    sos = signal.butter(order, fc, btype="low", fs=rate, output="sos")
+    padlen = 3 * (2 * len(sos) + 1)
+    finite = np.isfinite(x2)
+    if finite.all():
+        if x2.shape[0] <= padlen:
+            raise InputShapeError(f"{x2.shape[0]} samples are too few to filter (need > {padlen})")
+        return signal.sosfiltfilt(sos, x2, axis=0).reshape(shape)
+    if nan_policy != "omit":
+        raise InputShapeError(
+            "butter: the signal contains NaN; fill the gaps first (gaps.fill_gaps) "
+            "or pass nan_policy='omit'"
+        )
+    out = np.full_like(x2, np.nan)
+    good = finite.all(axis=0)
+    if good.any():
+        out[:, good] = signal.sosfiltfilt(sos, x2[:, good], axis=0)
+    for j in np.flatnonzero(~good):  # loop over columns and runs, not samples
+        f = np.concatenate([[False], finite[:, j], [False]])
+        starts = np.flatnonzero(~f[:-1] & f[1:])
+        stops = np.flatnonzero(f[:-1] & ~f[1:])
+        for a, b in zip(starts, stops, strict=True):
+            seg = x2[a:b, j]
+            out[a:b, j] = signal.sosfiltfilt(sos, seg, padlen=min(padlen, len(seg) - 1))
+    return out.reshape(shape)
+
+
+def derivative(x, /, rate, *, order=1, method="gradient"):
+    """Time derivative of a signal sampled at a constant rate.
+
+    Parameters
+    ----------
+    x : array_like, shape (N, ...)
+    rate : float
+        Sampling rate (Hz); the result is in units of x per second**order.
+    order : int, optional
+        1 (velocity) or 2 (acceleration), default 1.
+    method : {'gradient', 'spline'}, optional
+        ``'gradient'``: second-order central differences (``np.gradient``, one-sided second-order
+        at the ends), applied ``order`` times. ``'spline'``: derivative of the quintic
+        interpolating spline through the samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0, 1, 101)
+    >>> bool(np.allclose(derivative(t**2, 100.0), 2 * t))
+    True
+    """
+    x = np.asarray(x, dtype=float)
+    if order not in (1, 2):
+        raise InputShapeError(f"derivative order must be 1 or 2, got {order}")
+    if method == "gradient":
+        out = x
+        for _ in range(order):
+            out = np.gradient(out, 1.0 / rate, axis=0, edge_order=2)
+        return out
+    if method == "spline":
+        t = np.arange(x.shape[0]) / rate
+        spl = interpolate.make_interp_spline(t, x, k=5, axis=0)
+        return spl.derivative(order)(t)
+    raise InputShapeError(f"unknown derivative method {method!r}: use 'gradient' or 'spline'")
+
+
+def resample_to_points(x, ratio, /):
+    """Bring analog-rate samples to the point rate by a centred boxcar mean.
+
+    Point frame ``i`` is simultaneous with analog sample ``i * ratio`` (C3D convention). The
+    mean runs over one point period centred on that sample (``ratio`` samples for odd ratios;
+    ``ratio + 1`` samples with half weights at both ends for even ratios), so it adds no delay
+    and acts as an anti-alias filter with its first zero at the point rate. The ends repeat the
+    edge values. A non-integer ratio falls back to linear interpolation of the boxcar output.
+
+    Parameters
+    ----------
+    x : array_like, shape (M, ...)
+        Analog-rate signal.
+    ratio : float
+        Analog rate / point rate.
+
+    Returns
+    -------
+    ndarray, shape (ceil(M / ratio), ...)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> resample_to_points(np.arange(20.0), 10)
+    array([ 1.25, 10.  ])
+    """
+    x2, shape = _as2d(x)
+    r = int(round(ratio))
+    if r <= 1 and abs(ratio - 1) < 1e-9:
+        return x2.reshape(shape).copy()
+    if r % 2:
+        w = np.ones(r)
+    else:
+        w = np.ones(r + 1)
+        w[[0, -1]] = 0.5
+    smooth = ndimage.convolve1d(x2, w / w.sum(), axis=0, mode="nearest")
+    if abs(ratio - r) < 1e-9:
+        out = smooth[::r]
+    else:
+        idx = np.arange(0, x2.shape[0], ratio)
+        out = interpolate.interp1d(np.arange(x2.shape[0]), smooth, axis=0)(idx)
+    return out.reshape((out.shape[0],) + shape[1:])
+
+
+def resample(x, /, rate, *, new_rate, kind="linear"):
+    """Resample a signal to another rate by interpolation (no anti-alias filtering).
+
+    Low-pass with :func:`butter` first when ``new_rate < rate``; for analog → point rate use
+    :func:`resample_to_points`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> resample(np.arange(5.0), 10.0, new_rate=20.0)
+    array([0. , 0.5, 1. , 1.5, 2. , 2.5, 3. , 3.5, 4. ])
+    """
+    x2, shape = _as2d(x)
+    t = np.arange(x2.shape[0]) / rate
+    tn = np.arange(0, t[-1] * (1 + 1e-12), 1.0 / new_rate)
+    out = interpolate.interp1d(t, x2, axis=0, kind=kind)(tn)
+    return out.reshape((len(tn),) + shape[1:])

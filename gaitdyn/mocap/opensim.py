@@ -1,0 +1,386 @@
+"""OpenSim files: TRC (markers) and MOT/STO (coordinates, ground reactions, joint moments).
+
+OpenSim's ground frame is already X forward, Y up, Z right, so nothing is rotated here. Numbers
+are written with 17 significant digits (``%.17g``): written-then-read values are bit-identical.
+
+OpenSim gait-model coordinates (gait2392/Rajagopal) and their clinical meaning:
+
+=================  ========================  =====  ==========================================
+OpenSim            clinical                  sign   note
+=================  ========================  =====  ==========================================
+pelvis_tilt        pelvis_anterior_tilt      −1     rotation about +Z; + is posterior (front up)
+pelvis_tx          pelvis_forward            +1     m, translation along X
+pelvis_ty          pelvis_up                 +1     m, translation along Y
+hip_flexion_r/l    hip_flexion_r/l           +1
+knee_angle_r/l     knee_flexion_r/l          −1     OpenSim: negative in flexion
+ankle_angle_r/l    ankle_dorsiflexion_r/l    +1
+=================  ========================  =====  ==========================================
+"""
+
+from __future__ import annotations
+
+import io
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from gaitdyn.errors import FileFormatError, InputShapeError
+from gaitdyn.mocap.trial import ForcePlate
+
+__all__ = [
+    "Table", "read_sto", "read_mot", "write_sto", "write_mot", "read_trc", "write_trc",
+    "grf_from_table", "grf_to_table", "OPENSIM_TO_CLINICAL", "clinical_from_opensim",
+    "moment_columns",
+]
+
+#: OpenSim coordinate → (clinical name, sign): clinical = sign × OpenSim.
+OPENSIM_TO_CLINICAL = {
+    "pelvis_tilt": ("pelvis_anterior_tilt", -1.0),
+    "pelvis_tx": ("pelvis_forward", 1.0),
+    "pelvis_ty": ("pelvis_up", 1.0),
+    "hip_flexion_r": ("hip_flexion_r", 1.0),
+    "hip_flexion_l": ("hip_flexion_l", 1.0),
+    "knee_angle_r": ("knee_flexion_r", -1.0),
+    "knee_angle_l": ("knee_flexion_l", -1.0),
+    "ankle_angle_r": ("ankle_dorsiflexion_r", 1.0),
+    "ankle_angle_l": ("ankle_dorsiflexion_l", 1.0),
+}
+_TRANSLATION = re.compile(r"(_t[xyz]$)|(^pelvis_t)")
+_NON_ANGLE = re.compile(r"(force|torque|moment|_p[xyz]$|_v[xyz]$|_t[xyz]$|_tx|_ty|_tz)")
+
+
+@dataclass
+class Table:
+    """A MOT/STO table.
+
+    Attributes
+    ----------
+    columns : list of str
+        Column names after ``time``.
+    time : ndarray, shape (N,)
+    data : ndarray, shape (N, len(columns))
+    header : dict of str to str
+        ``key=value`` header lines (``inDegrees``, ``version`` …), as strings.
+    name : str
+        First header line (the table's name).
+    """
+
+    columns: list[str]
+    time: np.ndarray
+    data: np.ndarray
+    header: dict = field(default_factory=dict)
+    name: str = "gaitdyn"
+
+    @property
+    def in_degrees(self) -> bool:
+        """Whether the file declared ``inDegrees=yes``."""
+        return str(self.header.get("inDegrees", "no")).strip().lower() == "yes"
+
+    def column(self, name):
+        """One column by name.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> Table(["a"], np.zeros(2), np.ones((2, 1))).column("a")
+        array([1., 1.])
+        """
+        try:
+            return self.data[:, self.columns.index(name)]
+        except ValueError:
+            raise InputShapeError(f"column {name!r} not in table {self.name!r}") from None
+
+    def angles_in_radians(self):
+        """Coordinate columns in radians (translations, forces, moments untouched), as a dict.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> t = Table(["knee_angle_r", "pelvis_tx"], np.zeros(1), np.array([[-90.0, 1.0]]),
+        ...           {"inDegrees": "yes"})
+        >>> {k: round(float(v[0]), 4) for k, v in t.angles_in_radians().items()}
+        {'knee_angle_r': -1.5708, 'pelvis_tx': 1.0}
+        """
+        out = {}
+        for j, c in enumerate(self.columns):
+            v = self.data[:, j]
+            out[c] = np.deg2rad(v) if self.in_degrees and not _NON_ANGLE.search(c) else v
+        return out
+
+
+def read_sto(path) -> Table:
+    """Read an OpenSim STO or MOT file (header up to ``endheader``, tab-separated columns).
+
+    Examples
+    --------
+    >>> table = read_sto("subject_ik.mot")  # doctest: +SKIP
+    >>> table.in_degrees  # doctest: +SKIP
+    True
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise FileFormatError(f"{path}: cannot be read as text ({exc})") from exc
+    lines = text.splitlines()
+    try:
+        end = next(i for i, ln in enumerate(lines) if ln.strip().lower() == "endheader")
+    except StopIteration:
+        raise FileFormatError(f"{path}: no 'endheader' line; not an OpenSim MOT/STO file") from None
+    header, name = {}, ""
+    for i, ln in enumerate(lines[:end]):
+        if "=" in ln:
+            k, v = ln.split("=", 1)
+            header[k.strip()] = v.strip()
+        elif i == 0:
+            name = ln.strip()
+    cols = lines[end + 1].split("\t") if end + 1 < len(lines) else []
+    cols = [c.strip() for c in cols]
+    if len(cols) < 1 or cols[0].lower() != "time":
+        raise FileFormatError(f"{path}: the column line after endheader must start with 'time'")
+    try:
+        data = np.loadtxt(io.StringIO("\n".join(lines[end + 2:])), ndmin=2)
+    except ValueError as exc:
+        raise FileFormatError(f"{path}: bad number in the data ({exc})") from exc
+    if data.size == 0:
+        data = np.zeros((0, len(cols)))
+    if data.shape[1] != len(cols):
+        raise FileFormatError(f"{path}: {len(cols)} column names but {data.shape[1]} data columns")
+    if "nRows" in header and int(header["nRows"]) != data.shape[0]:
+        raise FileFormatError(f"{path}: nRows={header['nRows']} but {data.shape[0]} rows")
+    return Table(cols[1:], data[:, 0].copy(), data[:, 1:].copy(), header, name)
+
+
+read_mot = read_sto
+
+
+def write_sto(path, table: Table, *, in_degrees=None):
+    """Write a :class:`Table` as an OpenSim 4 STO/MOT file.
+
+    Header: the table name, ``version=1``, ``nRows``, ``nColumns`` (time included),
+    ``inDegrees`` (from ``in_degrees`` or the table's header), other header keys, ``endheader``.
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile, os
+    >>> t = Table(["hip_flexion_r"], np.array([0.0, 0.01]), np.array([[0.1], [0.2]]))
+    >>> p = os.path.join(tempfile.mkdtemp(), "x.sto")
+    >>> write_sto(p, t)
+    >>> read_sto(p).data.tolist()
+    [[0.1], [0.2]]
+    """
+    data = np.asarray(table.data, float)
+    time = np.asarray(table.time, float)
+    if data.ndim != 2 or data.shape != (len(time), len(table.columns)):
+        raise InputShapeError(f"table data {data.shape} does not match {len(time)} rows × "
+                              f"{len(table.columns)} columns")
+    header = {k: v for k, v in table.header.items()
+              if k not in ("version", "nRows", "nColumns", "inDegrees")}
+    deg = table.in_degrees if in_degrees is None else in_degrees
+    lines = [table.name or "gaitdyn", "version=1", f"nRows={len(time)}",
+             f"nColumns={len(table.columns) + 1}", f"inDegrees={'yes' if deg else 'no'}"]
+    lines += [f"{k}={v}" for k, v in header.items()]
+    lines += ["endheader", "\t".join(["time", *table.columns])]
+    buf = io.StringIO()
+    np.savetxt(buf, np.column_stack([time, data]), fmt="%.17g", delimiter="\t")
+    Path(path).write_text("\n".join(lines) + "\n" + buf.getvalue())
+
+
+write_mot = write_sto
+
+
+def read_trc(path):
+    """Read a TRC marker file.
+
+    Returns
+    -------
+    markers : dict of str to ndarray, shape (N, 3)
+        Metres (converted from the file's ``Units``), NaN where blank.
+    time : ndarray, shape (N,)
+    header : dict
+        ``DataRate``, ``CameraRate``, ``NumFrames``, ``NumMarkers``, ``Units``,
+        ``OrigDataRate``, ``OrigDataStartFrame``, ``OrigNumFrames`` (numbers as float).
+
+    Examples
+    --------
+    >>> markers, time, header = read_trc("walk.trc")  # doctest: +SKIP
+    """
+    from gaitdyn.mocap.c3d import LENGTH_UNITS, unique_labels
+
+    path = Path(path)
+    try:
+        lines = path.read_text().splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise FileFormatError(f"{path}: cannot be read as text ({exc})") from exc
+    if len(lines) < 5 or not lines[0].startswith("PathFileType"):
+        raise FileFormatError(f"{path}: not a TRC file (first line must start with PathFileType)")
+    keys, vals = lines[1].split("\t"), lines[2].split("\t")
+    header = {}
+    for k, v in zip(keys, vals, strict=False):
+        k, v = k.strip(), v.strip()
+        try:
+            header[k] = float(v)
+        except ValueError:
+            header[k] = v
+    names = [n.strip() for n in lines[3].split("\t")[2:]]
+    names = unique_labels([n for n in names if n], prefix="M")
+    body = "\n".join(ln for ln in lines[5:] if ln.strip())
+    data = np.genfromtxt(io.StringIO(body), delimiter="\t", dtype=float, ndmin=2)
+    if data.size == 0:
+        data = np.zeros((0, 2 + 3 * len(names)))
+    ncol = 2 + 3 * len(names)
+    if data.shape[1] < ncol:
+        data = np.column_stack([data, np.full((data.shape[0], ncol - data.shape[1]), np.nan)])
+    unit = str(header.get("Units", "m"))
+    if unit not in LENGTH_UNITS:
+        raise FileFormatError(f"{path}: unknown Units {unit!r}")
+    scale = LENGTH_UNITS[unit]
+    xyz = data[:, 2:ncol].reshape(data.shape[0], len(names), 3)
+    markers = {n: xyz[:, i] * scale if scale != 1.0 else xyz[:, i].copy()
+               for i, n in enumerate(names)}
+    return markers, data[:, 1].copy(), header
+
+
+def write_trc(path, markers, time, *, rate=None, units="m"):
+    """Write markers (m) as a TRC file (tab-separated, NaN written as blank fields).
+
+    Examples
+    --------
+    >>> import numpy as np, tempfile, os
+    >>> p = os.path.join(tempfile.mkdtemp(), "x.trc")
+    >>> write_trc(p, {"RHEE": np.array([[0.1, 0.2, 0.3]])}, np.array([0.0]), rate=100.0)
+    >>> read_trc(p)[0]["RHEE"].tolist()
+    [[0.1, 0.2, 0.3]]
+    """
+    from gaitdyn.mocap.c3d import LENGTH_UNITS
+
+    time = np.asarray(time, float)
+    n = len(time)
+    if rate is None:
+        rate = 1.0 / np.median(np.diff(time)) if n > 1 else 1.0
+    scale = 1.0 / LENGTH_UNITS[units]
+    names = list(markers)
+    arr = np.stack([np.asarray(markers[k], float) for k in names], axis=1) if names else \
+        np.zeros((n, 0, 3))
+    if arr.shape[0] != n:
+        raise InputShapeError(f"markers have {arr.shape[0]} frames but time has {n}")
+    head = [
+        f"PathFileType\t4\t(X/Y/Z)\t{Path(path).name}",
+        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame"
+        "\tOrigNumFrames",
+        f"{rate:.17g}\t{rate:.17g}\t{n}\t{len(names)}\t{units}\t{rate:.17g}\t1\t{n}",
+        "Frame#\tTime\t" + "\t".join(f"{k}\t\t" for k in names),
+        "\t\t" + "\t".join(f"X{i + 1}\tY{i + 1}\tZ{i + 1}" for i in range(len(names))),
+        "",
+    ]
+    vals = np.column_stack([time, (arr * scale if scale != 1.0 else arr).reshape(n, -1)])
+    txt = np.char.mod("%.17g", vals)
+    txt[np.isnan(vals)] = ""
+    frames = np.char.mod("%d", np.arange(1, n + 1))[:, None]
+    rows = ["\t".join(r) for r in np.column_stack([frames, txt])]
+    Path(path).write_text("\n".join(head + rows) + "\n")
+
+
+def _prefix(i):
+    return "" if i == 0 else f"{i}_"
+
+
+def grf_from_table(table: Table):
+    """Force plates from an OpenSim ground-reaction table.
+
+    Reads ``ground_force_vx/vy/vz`` (N), ``ground_force_px/py/pz`` (m) and
+    ``ground_torque_x/y/z`` (N·m, the free moment about the point) and their ``1_``, ``2_`` …
+    twins (an optional ``l_``/``r_`` side prefix before ``ground`` is accepted). Corners are
+    unknown (NaN); the moment about the origin is ``p × F + T``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> cols = ["ground_force_vx", "ground_force_vy", "ground_force_vz", "ground_force_px",
+    ...         "ground_force_py", "ground_force_pz", "ground_torque_x", "ground_torque_y",
+    ...         "ground_torque_z"]
+    >>> t = Table(cols, np.zeros(1), np.array([[0, 700.0, 0, 0.1, 0, 0, 0, 0, 0]]))
+    >>> grf_from_table(t)[0].force
+    array([[  0., 700.,   0.]])
+    """
+    cols = table.columns
+    plates = []
+    prefixes = sorted({m.group(1) for c in cols
+                       if (m := re.match(r"^(\d+_)?(?:[lr]_)?ground_force_vx$", c))},
+                      key=lambda p: (p is not None, p or ""))
+    if not prefixes:
+        raise FileFormatError(f"table {table.name!r} has no ground_force_vx column")
+    for pre in prefixes:
+        pre = pre or ""
+
+        def get(stem, pre=pre):
+            for c in cols:
+                if re.fullmatch(rf"{re.escape(pre)}(?:[lr]_)?{stem}", c):
+                    return table.column(c)
+            raise FileFormatError(f"table {table.name!r}: missing {pre}{stem}")
+
+        f = np.column_stack([get(f"ground_force_v{a}") for a in "xyz"])
+        p = np.column_stack([get(f"ground_force_p{a}") for a in "xyz"])
+        tq = np.column_stack([get(f"ground_torque_{a}") for a in "xyz"])
+        moment = np.cross(np.nan_to_num(p), f) + np.nan_to_num(tq)
+        plates.append(ForcePlate(f, moment, tq, p, np.full((4, 3), np.nan), np.zeros(3), 0))
+    return plates
+
+
+def grf_to_table(plates, time, *, name="ground_reactions", nan_to=0.0):
+    """An OpenSim ground-reaction :class:`Table` from force plates (ISB axes).
+
+    Column order as OpenSim's examples: for each plate ``[i_]ground_force_v*``,
+    ``[i_]ground_force_p*``, then every plate's ``[i_]ground_torque_*``. NaN (unloaded CoP, free
+    moment) are written as ``nan_to`` (OpenSim cannot read NaN); pass ``nan_to=None`` to keep NaN.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> fp = ForcePlate(np.array([[0, 700.0, 0]]), np.zeros((1, 3)), np.zeros((1, 3)),
+    ...                 np.array([[0.1, 0, 0.2]]), np.full((4, 3), np.nan), np.zeros(3), 0)
+    >>> grf_to_table([fp], np.zeros(1)).columns[:3]
+    ['ground_force_vx', 'ground_force_vy', 'ground_force_vz']
+    """
+    cols, blocks = [], []
+    for i, p in enumerate(plates):
+        cols += [f"{_prefix(i)}ground_force_v{a}" for a in "xyz"]
+        cols += [f"{_prefix(i)}ground_force_p{a}" for a in "xyz"]
+        blocks += [p.force, p.cop]
+    for i, p in enumerate(plates):
+        cols += [f"{_prefix(i)}ground_torque_{a}" for a in "xyz"]
+        blocks.append(p.free_moment)
+    data = np.column_stack(blocks) if blocks else np.zeros((len(time), 0))
+    if nan_to is not None:
+        data = np.where(np.isnan(data), nan_to, data)
+    return Table(cols, np.asarray(time, float), data, {"inDegrees": "no"}, name)
+
+
+def clinical_from_opensim(table: Table):
+    """Clinical angles (rad; translations in m) from an OpenSim coordinates table.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = Table(["knee_angle_r"], np.zeros(1), np.array([[-60.0]]), {"inDegrees": "yes"})
+    >>> round(float(np.rad2deg(clinical_from_opensim(t)["knee_flexion_r"][0])), 6)
+    60.0
+    """
+    vals = table.angles_in_radians()
+    return {OPENSIM_TO_CLINICAL[k][0]: OPENSIM_TO_CLINICAL[k][1] * v
+            for k, v in vals.items() if k in OPENSIM_TO_CLINICAL}
+
+
+def moment_columns(table: Table):
+    """The ``*_moment`` (inverse-dynamics) columns of a table, as a dict (N·m).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = Table(["knee_angle_r_moment", "x"], np.zeros(1), np.array([[12.0, 1.0]]))
+    >>> list(moment_columns(t))
+    ['knee_angle_r_moment']
+    """
+    return {c: table.data[:, j] for j, c in enumerate(table.columns) if c.endswith("_moment")}

@@ -1,0 +1,88 @@
+"""TRC and MOT/STO round trips (exact) and the OpenSim ↔ clinical mapping."""
+
+import numpy as np
+
+from gaitdyn.mocap.opensim import (
+    Table,
+    clinical_from_opensim,
+    grf_from_table,
+    grf_to_table,
+    moment_columns,
+    read_sto,
+    read_trc,
+    write_sto,
+    write_trc,
+)
+from gaitdyn.mocap.trial import ForcePlate, Trial
+
+RNG = np.random.default_rng(7)
+
+
+def test_trc_round_trip_is_exact(tmp_path):
+    n = 57
+    time = 0.62 + np.arange(n) / 100
+    markers = {"RHEE": RNG.normal(size=(n, 3)), "RIGHT HIP": RNG.normal(size=(n, 3)) * 1e-3,
+               "LTOE": RNG.normal(size=(n, 3))}
+    markers["LTOE"][10:13] = np.nan
+    path = tmp_path / "walk.trc"
+    write_trc(path, markers, time, rate=100.0)
+    back, t2, header = read_trc(path)
+    assert list(back) == list(markers)
+    assert np.array_equal(t2, time)
+    for k in markers:
+        assert np.array_equal(back[k], markers[k], equal_nan=True)
+    assert header["DataRate"] == 100.0 and header["Units"] == "m"
+    trial = Trial.from_trc(path)
+    assert trial.point_rate == 100.0 and trial.n_frames == n
+
+
+def test_trc_in_mm_is_converted(tmp_path):
+    path = tmp_path / "mm.trc"
+    write_trc(path, {"A": np.array([[0.5, 1.0, 1.5]])}, np.zeros(1), rate=60.0, units="mm")
+    assert "500" in path.read_text()
+    assert np.allclose(read_trc(path)[0]["A"], [[0.5, 1.0, 1.5]], rtol=1e-15)
+
+
+def test_sto_round_trip_is_exact_and_header_keys(tmp_path):
+    cols = ["pelvis_tilt", "pelvis_tx", "hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
+    data = RNG.normal(size=(40, 5)) * [10, 1, 30, 40, 10]
+    table = Table(cols, np.arange(40) / 100, data, {"inDegrees": "yes"}, "ik")
+    path = tmp_path / "ik.mot"
+    write_sto(path, table)
+    text = path.read_text()
+    for key in ("nRows=40", "nColumns=6", "inDegrees=yes", "endheader"):
+        assert key in text
+    back = read_sto(path)
+    assert back.columns == cols and back.in_degrees
+    assert np.array_equal(back.data, data) and np.array_equal(back.time, table.time)
+    clin = clinical_from_opensim(back)
+    assert np.allclose(clin["knee_flexion_r"], -np.deg2rad(data[:, 3]))
+    assert np.allclose(clin["ankle_dorsiflexion_r"], np.deg2rad(data[:, 4]))
+    assert np.allclose(clin["pelvis_forward"], data[:, 1])  # translations not converted
+
+
+def test_grf_round_trip_and_moments(tmp_path):
+    n = 30
+    plates = []
+    for _ in range(2):
+        f = RNG.normal(size=(n, 3)) + [0, 700, 0]
+        cop = RNG.normal(size=(n, 3)) * 0.1
+        cop[:, 1] = 0
+        tq = np.zeros((n, 3))
+        tq[:, 1] = RNG.normal(size=n)
+        plates.append(ForcePlate(f, np.cross(cop, f) + tq, tq, cop, np.full((4, 3), np.nan),
+                                 np.zeros(3), 0))
+    table = grf_to_table(plates, np.arange(n) / 100)
+    assert "1_ground_force_vy" in table.columns and "1_ground_torque_y" in table.columns
+    path = tmp_path / "grf.mot"
+    write_sto(path, table)
+    back = grf_from_table(read_sto(path))
+    for a, b in zip(plates, back, strict=True):
+        assert np.array_equal(a.force, b.force) and np.array_equal(a.cop, b.cop)
+        assert np.allclose(a.moment, b.moment, atol=1e-12)
+
+
+def test_inverse_dynamics_moment_columns():
+    t = Table(["hip_flexion_r_moment", "knee_angle_r_moment", "pelvis_tx_force"], np.zeros(2),
+              np.ones((2, 3)))
+    assert list(moment_columns(t)) == ["hip_flexion_r_moment", "knee_angle_r_moment"]
