@@ -1,0 +1,74 @@
+"""Dynamics on Pinocchio, batched over the frames of a trial.
+
+- :mod:`~gaitdyn.dynamics.inverse`: joint moments, residual, joint reactions and segment
+  accelerations (:func:`inverse_dynamics`, :func:`clinical_moments`);
+- :mod:`~gaitdyn.dynamics.contacts`: ground reactions as :class:`ContactLoad`;
+- :mod:`~gaitdyn.dynamics.coordinates`: absolute segment angles and root position <-> q, v, a;
+- :mod:`~gaitdyn.dynamics.derivatives`: central-difference and spline derivatives;
+- :mod:`~gaitdyn.dynamics.batch`: ABA, CRBA, nonlinear effects, energies, whole-body CoM.
+
+>>> from gaitdyn.anthropometry import segment_parameters
+>>> from gaitdyn.models import leg3, load
+>>> model = load(leg3(segment_parameters(1.8, 75.0))).model
+>>> inverse_dynamics(model, [[0, 1, 1, 0, 0, 0]], np.zeros((1, 5)), np.zeros((1, 5))).joint_names
+('knee_r', 'ankle_r')
+"""
+
+import numpy as np  # noqa: F401  (used by the docstring example)
+
+from gaitdyn.dynamics.batch import (
+    CenterOfMass,
+    center_of_mass,
+    forward_dynamics,
+    kinetic_energy,
+    mass_matrix,
+    nonlinear_effects,
+    potential_energy,
+)
+from gaitdyn.dynamics.contacts import ContactLoad, contact_generalized_forces
+from gaitdyn.dynamics.coordinates import (
+    PlanarState,
+    planar_state,
+    q_to_segments,
+    segment_accelerations_to_a,
+    segment_names,
+    segment_velocities_to_v,
+    segments_to_q,
+    v_to_segment_velocities,
+)
+from gaitdyn.dynamics.derivatives import central_difference, differentiate, spline_derivative
+from gaitdyn.dynamics.inverse import (
+    RESIDUAL_NAMES,
+    InverseDynamics,
+    InverseDynamicsResult,
+    clinical_moments,
+    inverse_dynamics,
+)
+
+__all__ = [
+    "RESIDUAL_NAMES",
+    "CenterOfMass",
+    "ContactLoad",
+    "InverseDynamics",
+    "InverseDynamicsResult",
+    "PlanarState",
+    "center_of_mass",
+    "central_difference",
+    "clinical_moments",
+    "contact_generalized_forces",
+    "differentiate",
+    "forward_dynamics",
+    "inverse_dynamics",
+    "kinetic_energy",
+    "mass_matrix",
+    "nonlinear_effects",
+    "planar_state",
+    "potential_energy",
+    "q_to_segments",
+    "segment_accelerations_to_a",
+    "segment_names",
+    "segment_velocities_to_v",
+    "segments_to_q",
+    "spline_derivative",
+    "v_to_segment_velocities",
+]
