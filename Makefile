@@ -16,6 +16,9 @@ demo: $(STAMP)
 	$(VENV)/bin/gaitdyn demo -o demo_output
 
 test: $(STAMP)
+	@command -v chromium >/dev/null 2>&1 || test -x /usr/bin/chromium || \
+	  if [ "$$(id -u)" = 0 ]; then apt-get update && apt-get install -y chromium; \
+	  else echo "chromium missing and not root: not installing it (browser tests skip, or fail with CI=true)"; fi
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q
 

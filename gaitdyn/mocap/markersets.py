@@ -19,7 +19,7 @@ from gaitdyn.errors import InputShapeError, MissingMarkerError
 
 __all__ = [
     "MarkerSet", "PRESETS", "LANDMARKS", "detect_markerset", "load_markerset", "landmarks",
-    "hip_joint_centre", "pelvis_frame",
+    "hip_joint_centre", "pelvis_frame", "used_labels",
 ]
 
 #: Landmarks every side provides.
@@ -340,4 +340,29 @@ def landmarks(markers, ms=None, *, hip_method="harrington", **hip_options):
             "or give a user map (load_markerset)"
         )
     out["trunk"] = _resolve(ms.trunk, markers) if ms.trunk else None
+    return out
+
+
+def used_labels(ms, labels) -> list[str]:
+    """The marker labels a marker set takes from a trial with these labels (for gap checks).
+
+    Examples
+    --------
+    >>> used_labels("winter", ["RIGHT HIP", "RIGHT KNEE", "RIGHT ANKLE", "RIGHT HEEL", "RIGHT MT5",
+    ...                        "RIB CAGE", "RIGHT FIBULA"])
+    ['RIGHT HIP', 'RIGHT KNEE', 'RIGHT ANKLE', 'RIGHT HEEL', 'RIGHT MT5', 'RIB CAGE']
+    """
+    ms = load_markerset(ms)
+    labels = set(labels)
+    entries = [e for side in ms.sides.values() for e in side.values()]
+    if any(_alternatives(e) == ("@hjc",) for e in entries):
+        entries += [e for e in ms.pelvis.values() if e]
+    if ms.trunk:
+        entries.append(ms.trunk)
+    out = []
+    for entry in entries:
+        for alt in _alternatives(entry):
+            if alt != "@hjc" and _present(alt, labels):
+                out += [p for p in alt.split("+") if p not in out]
+                break
     return out
