@@ -1,0 +1,127 @@
+"""Which foot stands on which force plate, and the loads each foot receives.
+
+Each loaded interval of a plate (vertical force above the plate's threshold) is given to the foot
+whose heel-toe midpoint lies nearest the centre of pressure, on average over the interval, in
+the horizontal plane. A contact is *clean* when that foot is the only one on the plate and the
+interval starts and ends inside the trial; the other foot stands on the plate when its heel-toe
+midpoint is over the plate while it moves slower than 0.5 m/s horizontally (a swing foot passing
+over the plate does not count). Only clean contacts feed kinetics over a gait cycle.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gaitdyn.errors import NoGaitCycleError
+
+
+@dataclass
+class FootLoads:
+    """Ground reaction on one foot, summed over plates, in ISB axes.
+
+    A foot on two plates at once gets the sum of their forces at the vertical-force-weighted mean
+    of their centres of pressure (exact for parallel forces; the free moments add).
+
+    Attributes
+    ----------
+    force : ndarray, shape (N, 3)
+        N, acting on the foot; zero where unloaded.
+    cop : ndarray, shape (N, 3)
+        m; NaN where unloaded.
+    free_moment : ndarray, shape (N, 3)
+        N m, about the centre of pressure; zero where unloaded.
+    contacts : list of (int, int, int, bool)
+        ``(plate index, first frame, last frame, clean)`` of each plate contact.
+    """
+
+    force: np.ndarray
+    cop: np.ndarray
+    free_moment: np.ndarray
+    contacts: list = field(default_factory=list)
+
+    @property
+    def loaded(self) -> np.ndarray:
+        """Frames where the foot carries a plate's load."""
+        return np.isfinite(self.cop).all(axis=1)
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1, strict=True))
+
+
+def _inside(points: np.ndarray, corners: np.ndarray, margin: float) -> np.ndarray:
+    """Points (N, 3) within ``margin`` of the plate's horizontal (X, Z) bounding box."""
+    lo, hi = corners.min(axis=0) - margin, corners.max(axis=0) + margin
+    return ((points[:, [0, 2]] >= lo[[0, 2]]) & (points[:, [0, 2]] <= hi[[0, 2]])).all(axis=1)
+
+
+def assign_plates(plates, lm: dict, rate: float, *, sides=("Right", "Left")) -> dict[str, FootLoads]:
+    """Split the plates' loads between the feet.
+
+    Parameters
+    ----------
+    plates : list of ForcePlate
+        In ISB axes (Y up), at the marker rate.
+    lm : dict
+        Landmarks (ISB) as from :func:`gaitdyn.mocap.markersets.landmarks`, with ``heel`` and
+        ``toe`` per side.
+    rate : float
+        Marker rate, Hz.
+
+    Returns
+    -------
+    dict of side to FootLoads
+
+    Raises
+    ------
+    NoGaitCycleError
+        When no plate is ever loaded.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gaitdyn.mocap.trial import ForcePlate
+    >>> n = 5
+    >>> f = np.tile([0.0, 700.0, 0.0], (n, 1)); cop = np.tile([0.1, 0.0, 0.1], (n, 1))
+    >>> corners = np.array([[0, 0, 0], [0.5, 0, 0], [0.5, 0, 0.4], [0, 0, 0.4]], float)
+    >>> plate = ForcePlate(f, np.cross(cop, f), np.zeros((n, 3)), cop, corners, np.zeros(3), 2)
+    >>> foot = lambda x, z: np.tile([x, 0.05, z], (n, 1))
+    >>> lm = {"Right": {"heel": foot(0.0, 0.1), "toe": foot(0.2, 0.1)},
+    ...       "Left": {"heel": foot(-0.8, -0.1), "toe": foot(-0.6, -0.1)}}
+    >>> loads = assign_plates([plate], lm, 100.0)
+    >>> loads["Right"].force[0].tolist(), loads["Left"].contacts
+    ([0.0, 700.0, 0.0], [])
+    """
+    n = len(next(iter(lm[sides[0]].values())))
+    out = {s: FootLoads(np.zeros((n, 3)), np.full((n, 3), np.nan), np.zeros((n, 3))) for s in sides}
+    mids = {s: 0.5 * (lm[s]["heel"] + lm[s]["toe"]) for s in sides}
+    weight = {s: np.zeros(n) for s in sides}
+    weighted = {s: np.zeros((n, 3)) for s in sides}
+    grounded = {s: np.linalg.norm(np.gradient(mids[s][:, [0, 2]], axis=0), axis=1) * rate < 0.5 for s in sides}
+    any_load = False
+    for k, plate in enumerate(plates):
+        loaded = plate.loaded & np.isfinite(plate.cop).all(axis=1)
+        for a, b in _runs(loaded):
+            any_load = True
+            sl = slice(a, b + 1)
+            dist = {s: np.nanmean(np.linalg.norm((mids[s][sl] - plate.cop[sl])[:, [0, 2]], axis=1)) for s in sides}
+            side = min(dist, key=lambda s: dist[s] if np.isfinite(dist[s]) else np.inf)
+            others = [s for s in sides if s != side]
+            crowded = any((_inside(mids[s][sl], plate.corners, 0.0) & grounded[s][sl]).any()
+                          for s in others)
+            clean = (not crowded) and a > 0 and b < n - 1
+            loads = out[side]
+            loads.force[sl] += plate.force[sl]
+            loads.free_moment[sl] += np.nan_to_num(plate.free_moment[sl])
+            weight[side][sl] += plate.force[sl, 1]
+            weighted[side][sl] += plate.force[sl, 1:2] * plate.cop[sl]
+            loads.contacts.append((k, int(a), int(b), bool(clean)))
+    for s in sides:
+        on = weight[s] > 0
+        out[s].cop[on] = weighted[s][on] / weight[s][on, None]
+    if not any_load:
+        raise NoGaitCycleError("no force plate is ever loaded above its threshold: no plate contact in this trial")
+    return out
