@@ -219,6 +219,7 @@ def compute_moments(
     cop_threshold: float = 20.0,
     hip_method: str = "harrington",
     lab_mapping=None,
+    allow_no_plates: bool = False,
 ) -> MomentsResult:
     """Joint moments of a walking trial (see the module docstring for the steps).
 
@@ -240,6 +241,9 @@ def compute_moments(
         Butterworth cutoff (Hz) for markers and forces; None: no filtering.
     max_gap : float
         Longest marker gap (s) to fill.
+    allow_no_plates : bool
+        Run with no ground reaction at all (swing-phase inverse dynamics); by default a trial
+        without plate contact is an error.
 
     Returns
     -------
@@ -284,7 +288,12 @@ def compute_moments(
         raise SubjectParameterError("body7 needs both legs' markers; use --model leg3 for one leg")
 
     plates = [_filter_plate(p, rate, cutoff) for p in trial.forceplates]
-    loads = assign_plates(plates, lm, rate, sides=all_sides)
+    if allow_no_plates and not any(p.loaded.any() for p in plates):
+        n = len(trial.time)
+        loads = {s: FootLoads(np.zeros((n, 3)), np.full((n, 3), np.nan), np.zeros((n, 3))) for s in all_sides}
+        notes.append("no plate contact: no ground reaction applied (swing-phase inverse dynamics only)")
+    else:
+        loads = assign_plates(plates, lm, rate, sides=all_sides)
     events, ev_notes = _events(trial, lm, all_sides)
     notes += ev_notes
 

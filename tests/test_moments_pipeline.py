@@ -1,0 +1,155 @@
+"""The moments pipeline on real gait-lab recordings (../shared/data)."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from conftest import shared_path
+
+from gaitdyn.errors import FileFormatError, MissingMarkerError, NoGaitCycleError, SubjectParameterError
+from gaitdyn.mocap.trial import Trial
+from gaitdyn.mocap.winter import read_winter_table
+from gaitdyn.moments.outputs import write_outputs
+from gaitdyn.moments.pipeline import compute_moments, compute_moments_opensim
+
+VICON = "c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d"
+MOTION = "c3dorg_sample00_MotionAnalysis_Walk1.c3d"
+G = 9.80665
+
+
+@pytest.fixture(scope="module")
+def vicon():
+    return compute_moments(shared_path("data", "c3d", VICON))
+
+
+def _stances(r):
+    """(side, cycle start, foot off, cycle end) of each cycle whose stance is on a plate."""
+    out = []
+    for side in r.sides:
+        offs = sorted(e.time for e in r.events if e.label == "Foot Off" and e.context == side)
+        for t0, t1, ok in r.cycles[side]:
+            off = next((t for t in offs if t0 < t < t1), None)
+            if ok and off is not None:
+                out.append((side, t0, off, t1))
+    return out
+
+
+@pytest.mark.parametrize("name, height", [(VICON, None), (MOTION, 1.75)])
+def test_stance_on_a_plate_looks_like_walking(name, height):
+    r = compute_moments(shared_path("data", "c3d", name), height=height)
+    stances = _stances(r)
+    assert stances, r.notes
+    for side, t0, off, t1 in stances:
+        k = side[0].lower()
+        sel = (r.time >= t0) & (r.time <= off)
+        pf = r.columns[f"ankle_{k}_plantarflexion_moment_Nm_per_kg"][sel].max()
+        vgrf = r.columns[f"grf_{k}_Fy_N"][sel].max() / (r.mass * G)
+        stance = (off - t0) / (t1 - t0)
+        print(f"{name} {side}: peak plantarflexor {pf:.2f} N m/kg, peak vGRF {vgrf:.2f} BW, "
+              f"stance {100 * stance:.1f} % (mass {r.mass:.1f} kg from {r.mass_source})")
+        assert 1.0 <= pf <= 2.0
+        assert 1.0 <= vgrf <= 1.4
+        assert 0.55 <= stance <= 0.68
+
+
+def test_vicon_moments_correlate_with_cgm24(vicon):
+    """Sagittal ankle and knee moments vs the CGM2.4 model's own (POINT:MOMENTS, N mm/kg).
+
+    Plug-in-Gait/CGM report internal moments with plantarflexor and knee extensor positive about
+    the joint's X (flexion) axis: the same signs as gaitdyn's named columns.
+    """
+    trial = Trial.from_c3d(shared_path("data", "c3d", VICON))
+    (side, t0, off, _), = _stances(vicon)
+    k, s = side[0].lower(), side[0]
+    sel = (vicon.time >= t0) & (vicon.time <= off)
+    frames = np.searchsorted(trial.time, vicon.time[sel])
+    for joint, ours_name, r_min in (("Ankle", "ankle_{k}_plantarflexion", 0.9), ("Knee", "knee_{k}_extension", 0.8)):
+        ref = trial.model_outputs[f"{s}{joint}Moment"][frames, 0] / 1000.0  # N mm/kg -> N m/kg
+        ours = vicon.columns[ours_name.format(k=k) + "_moment_Nm_per_kg"][sel]
+        ok = np.isfinite(ref)
+        r = np.corrcoef(ours[ok], ref[ok])[0, 1]
+        peak = ours[ok].max() - ref[ok].max()
+        print(f"{joint}: r = {r:.3f}, peak gaitdyn {ours[ok].max():.3f} vs CGM2.4 {ref[ok].max():.3f} N m/kg "
+              f"(difference {peak:+.3f})")
+        assert r >= r_min
+
+
+def test_opensim_round_trip_gives_the_same_moments(vicon, tmp_path):
+    paths = write_outputs(vicon, tmp_path / "out", plots=False)
+    again = compute_moments_opensim(paths["ik"], paths["grf"], paths["urdf"], mass=vicon.mass)
+    worst = 0.0
+    for name, series in again.columns.items():
+        if name.endswith("_moment_Nm"):
+            worst = max(worst, float(np.nanmax(np.abs(series - vicon.columns[name]))))
+    print(f"C3D vs OpenSim files: largest moment difference {worst:.2e} N m")
+    assert worst <= 1e-4
+
+
+def test_outputs_are_complete_and_consistent(vicon, tmp_path):
+    paths = write_outputs(vicon, tmp_path / "out")
+    header = paths["moments"].read_text().splitlines()[0].split(",")
+    assert "knee_l_extension_moment_Nm" in header and "ankle_l_plantarflexion_moment_Nm_per_kg" in header
+    table = np.loadtxt(paths["moments"], delimiter=",", skiprows=1)
+    col = header.index("knee_l_extension_moment_Nm")
+    np.testing.assert_allclose(table[:, col], vicon.columns["knee_l_extension_moment_Nm"])
+    per_kg = table[:, header.index("knee_l_extension_moment_Nm_per_kg")]
+    np.testing.assert_allclose(per_kg * vicon.mass, table[:, col], rtol=1e-12, atol=1e-12)
+    cycles = paths["cycles"].read_text().splitlines()
+    assert len(cycles) == 102 and cycles[0].startswith("percent,")
+    for kind in ("angles_png", "moments_png", "grf_png"):
+        assert paths[kind].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_winter_swing_knee_flexor_moment():
+    """Winter's Table A.1, swing (no ground force): the late-swing knee flexor moment."""
+    trial = read_winter_table(shared_path("data", "winter", "WinterTableA1.txt"))
+    r = compute_moments(trial, height=1.56, mass=55.7, sex="female", model="leg3", side="right",
+                        allow_no_plates=True)
+    strike = min(e.time for e in r.events if e.label == "Foot Strike" and e.context == "Right")
+    late = (r.time > strike - 0.15) & (r.time <= strike)
+    flexor = np.max(-r.columns["knee_r_extension_moment_Nm_per_kg"][late])
+    print(f"Winter: peak knee flexor moment in late swing {flexor:.3f} N m/kg (heel strike at {strike:.3f} s)")
+    assert 0.1 <= flexor <= 0.5
+    knee = r.columns["knee_r_flexion_deg"]
+    assert 55 <= knee.max() <= 75  # peak swing knee flexion of normal walking
+
+
+def _cli(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "gaitdyn.cli", "moments", *args], cwd=cwd, capture_output=True,
+                          text=True)
+
+
+def test_long_gaps_refused_then_processed_with_a_larger_max_gap(tmp_path):
+    path = shared_path("data", "c3d", "demotuBMC_Gait.c3d")
+    r = _cli(str(path), "--height", "1.7", "-o", "out", cwd=tmp_path)
+    assert r.returncode == 2
+    assert "RHEE" in r.stderr and "1.330 s" in r.stderr
+    assert not (tmp_path / "out").exists()
+    r = _cli(str(path), "--height", "1.7", "--max-gap", "2", "-o", "out", "--no-plots", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "skipped" in r.stdout and (tmp_path / "out" / "moments.csv").exists()
+
+
+def test_bad_inputs_give_one_clear_error(tmp_path):
+    not_c3d = tmp_path / "x.c3d"
+    not_c3d.write_text("hello")
+    with pytest.raises(FileFormatError):
+        compute_moments(not_c3d, height=1.7, mass=70)
+    good = shared_path("data", "c3d", VICON).read_bytes()
+    cut = tmp_path / "cut.c3d"
+    cut.write_bytes(good[: len(good) // 3])
+    with pytest.raises(FileFormatError):
+        compute_moments(cut, height=1.7, mass=70)
+    trial = Trial.from_c3d(shared_path("data", "c3d", VICON))
+    no_plates = type(trial)(**{**trial.__dict__, "forceplates": []})
+    with pytest.raises(NoGaitCycleError, match="no force plate"):
+        compute_moments(no_plates)
+    with pytest.raises(MissingMarkerError, match="absent"):
+        compute_moments(trial, markers={"sides": {"Right": {"hip": "RGT", "knee": "RKNE", "ankle": "RANK",
+                                                            "heel": "RHEE", "toe": "RTOE"}}}, model="leg3")
+    unloaded = type(trial)(**{**trial.__dict__, "subject_mass": None, "forceplates": []})
+    with pytest.raises(SubjectParameterError, match="mass"):
+        compute_moments(unloaded, allow_no_plates=True)
+    r = _cli(str(not_c3d), "--height", "1.7", "--mass", "70", "-o", "out", cwd=tmp_path)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and not (tmp_path / "out").exists()
