@@ -22,7 +22,6 @@ The output folder holds
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import numpy as np
@@ -58,10 +57,8 @@ def cycle_curves(result) -> dict[str, dict[str, np.ndarray]]:
 
 
 def _write_csv(path: Path, header: list[str], rows: np.ndarray) -> None:
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        w.writerows([[repr(float(x)) for x in row] for row in rows])
+    """CSV with 17 significant digits (a float64 round trip is exact)."""
+    np.savetxt(path, rows, delimiter=",", fmt="%.17g", header=",".join(header), comments="")
 
 
 def _opensim_tables(result):
