@@ -184,8 +184,13 @@ def _ankle_positions(model, q, frame):
     return out
 
 
-def _contact(model, q, lm_side, foot: FootLoads, k: str) -> ContactLoad:
-    """The foot's load with its CoP moved from the measured ankle to the model's."""
+def foot_contact(model, q, lm_side, foot: FootLoads, k: str) -> ContactLoad:
+    """The foot's ground load as a :class:`ContactLoad` on ``foot_<k>`` of ``model``.
+
+    The centre of pressure is moved by the offset between the model's ankle (frame ``ajc_<k>`` at
+    configurations ``q``) and the measured one (``lm_side["ankle"]``), so that its lever arm about
+    the ankle is the measured one.
+    """
     shift = np.zeros((len(q), 3))
     shift[:, :2] = _ankle_positions(model, q, f"ajc_{k}")[:, :2] - lm_side["ankle"][:, :2]
     cop = foot.cop + shift
@@ -321,7 +326,7 @@ def compute_moments(
         pm = load(urdf, gravity=GRAVITY).model
         root, angles = model_segment_angles(lm, pm, side=legs[0])
         state = planar_state(pm, trial.time, root, angles)
-        contacts = {s: _contact(pm, state.q, lm[s], loads[s], SIDES[s]) for s in legs}
+        contacts = {s: foot_contact(pm, state.q, lm[s], loads[s], SIDES[s]) for s in legs}
         model_cops.update({s: c.cop for s, c in contacts.items()})
         models[name], states[name] = (urdf, pm), state
         inverse[name] = _inverse(pm, state, contacts.values(), mass, columns)
