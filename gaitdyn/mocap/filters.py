@@ -113,19 +113,11 @@ def butter(x, /, rate, *, cutoff=6.0, order=2, correct=True, nan_policy="raise")
 
 
 def derivative(x, /, rate, *, order=1, method="gradient"):
-    """Time derivative of a signal sampled at a constant rate.
+    """Time derivative of a signal sampled at a constant rate (Hz).
 
-    Parameters
-    ----------
-    x : array_like, shape (N, ...)
-    rate : float
-        Sampling rate (Hz); the result is in units of x per second**order.
-    order : int, optional
-        1 (velocity) or 2 (acceleration), default 1.
-    method : {'gradient', 'spline'}, optional
-        ``'gradient'``: second-order central differences (``np.gradient``, one-sided second-order
-        at the ends), applied ``order`` times. ``'spline'``: derivative of the quintic
-        interpolating spline through the samples.
+    A rate-based front end to :mod:`gaitdyn.dynamics.derivatives`: ``'gradient'`` is its
+    ``central_difference`` (second-order central differences applied ``order`` times),
+    ``'spline'`` its quintic ``spline_derivative``.
 
     Examples
     --------
@@ -134,18 +126,14 @@ def derivative(x, /, rate, *, order=1, method="gradient"):
     >>> bool(np.allclose(derivative(t**2, 100.0), 2 * t))
     True
     """
-    x = np.asarray(x, dtype=float)
+    from gaitdyn.dynamics.derivatives import central_difference, spline_derivative
+
     if order not in (1, 2):
         raise InputShapeError(f"derivative order must be 1 or 2, got {order}")
     if method == "gradient":
-        out = x
-        for _ in range(order):
-            out = np.gradient(out, 1.0 / rate, axis=0, edge_order=2)
-        return out
+        return central_difference(x, 1.0 / rate, nu=order)
     if method == "spline":
-        t = np.arange(x.shape[0]) / rate
-        spl = interpolate.make_interp_spline(t, x, k=5, axis=0)
-        return spl.derivative(order)(t)
+        return spline_derivative(x, 1.0 / rate, nu=order)
     raise InputShapeError(f"unknown derivative method {method!r}: use 'gradient' or 'spline'")
 
 
