@@ -54,19 +54,37 @@ def atomic_write(path: str | os.PathLike, mode: str = "w"):
         raise
 
 
+#: Marks a folder written by :func:`output_dir`, the only kind it may replace.
+OUTPUT_MARK = ".gaitdyn-output"
+
+
 @contextmanager
 def output_dir(path: str | os.PathLike):
     """Yield a temporary folder that becomes ``path`` (created or replaced) when the block succeeds.
 
-    The parent of ``path`` must exist. On any error the temporary folder is removed and ``path`` is
-    left as it was.
+    The parent of ``path`` must exist. An existing ``path`` is replaced only when it is empty or
+    was written by gaitdyn (it holds :data:`OUTPUT_MARK`); any other folder or file is refused, so
+    ``-o`` can never wipe a user's data. On any error the temporary folder is removed and ``path``
+    is left as it was.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> target = pathlib.Path(tempfile.mkdtemp()) / "results"
+    >>> with output_dir(target) as tmp:
+    ...     _ = (tmp / "a.txt").write_text("1")
+    >>> sorted(p.name for p in target.iterdir())
+    ['.gaitdyn-output', 'a.txt']
     """
     path = Path(path)
     if not path.resolve().parent.is_dir():
         raise OutputError(f"output folder {path.parent} does not exist")
+    if path.exists() and not (path.is_dir() and (not any(path.iterdir()) or (path / OUTPUT_MARK).exists())):
+        raise OutputError(f"{path} exists and is not a gaitdyn output folder: choose a new or empty folder")
     tmp = Path(tempfile.mkdtemp(dir=path.resolve().parent, prefix=f".{path.name}.", suffix=".part"))
     try:
         yield tmp
+        (tmp / OUTPUT_MARK).write_text("written by gaitdyn; the folder is replaced on the next run\n")
         if path.exists():
             shutil.rmtree(path)
         os.replace(tmp, path)
