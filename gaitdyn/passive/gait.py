@@ -1,0 +1,477 @@
+"""Periodic gaits of hybrid walkers: the step-to-step map, its fixed points and their stability.
+
+The unknowns of a period-one gait are the post-impact state ``z`` and the duration ``tau_i`` of
+every phase; the equations are ``P(z, tau) - z = 0`` and one guard per phase,
+``g_i(x_i(tau_i)) = 0``, with the flows integrated by a fixed-step explicit Runge-Kutta method (DOP853's
+8th-order tableau) unrolled in CasADi (``mapaccum``), so the residual and its exact Jacobian
+are CasADi functions, built once per walker and cached. The fixed point is found with CasADi's Newton ``rootfinder``.
+
+The Jacobian of the Poincare map includes the effect of the event times through the implicit
+function theorem: with ``G(z, tau) = 0`` the guards, ``dtau/dz = -G_tau^-1 G_z`` and
+``dP/dz = P_z + P_tau dtau/dz`` (equivalent to the saltation matrices).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from gaitdyn.errors import ConvergenceError
+from gaitdyn.passive.walkers import HybridWalker, _rk4
+
+__all__ = ["PeriodicGait", "find_gait", "step_map", "map_jacobian_fd", "simulate_step", "simulate"]
+
+
+def _functions(w: HybridWalker) -> dict:
+    """Build (once) the walker's CasADi functions: residual, its Jacobian, the rootfinder, flows."""
+    c = w.cache
+    if "residual" in c:
+        return c
+    k = len(w.phases)
+    nz = w.nx
+    for i, ph in enumerate(w.phases):
+        c[f"rk{i}"] = ph_rk = _rk4(ph.rhs, 2 * ph.nq)
+        c[f"flow{i}"] = ph_rk.mapaccum(ph.n_steps)
+
+    def flow(z0, taus, gam):
+        x, guards = z0, []
+        for i, ph in enumerate(w.phases):
+            x = c[f"flow{i}"](x, taus[i] / ph.n_steps, gam)[:, -1]
+            guards.append(ph.guard(x))
+            x = ph.impact(x, gam)
+        return x, guards
+
+    wv, gam = ca.MX.sym("w", nz + k), ca.MX.sym("gamma")
+    x, guards = flow(wv[:nz], wv[nz:], gam)
+    out = ca.vertcat(x, *guards)
+    c["step"] = ca.Function("step", [wv, gam], [out])
+    c["step_jac"] = ca.Function("step_jac", [wv, gam], [out, ca.jacobian(out, wv)])
+    c["residual"] = ca.Function("residual", [wv, gam], [ca.vertcat(x - wv[:nz], *guards)])
+    # the plain step map for iteration: guards, their time rates dg/dt = grad(g) . f at each event
+    # (a Newton step on the event times needs no sensitivities), and the events' validity
+    z0, taus = ca.MX.sym("z", nz), ca.MX.sym("tau", k)
+    x, G, Gdot, valid = z0, [], [], []
+    for i, ph in enumerate(w.phases):
+        x = c[f"flow{i}"](x, taus[i] / ph.n_steps, gam)[:, -1]
+        G.append(ph.guard(x))
+        Gdot.append(_guard_rate(ph)(x, gam))
+        valid.append(ph.valid(x, z0 if i == 0 else ca.MX.zeros(2 * ph.nq)))
+        x = ph.impact(x, gam)
+    c["step_tau"] = ca.Function("step_tau", [z0, taus, gam],
+                                [x, ca.vertcat(*G), ca.vertcat(*Gdot), ca.vertcat(*valid)])
+    if w.nx <= 4:  # flat SX for the small walkers: no MX call overhead per Runge-Kutta step
+        c["step_tau"] = c["step_tau"].expand()
+    c["rootfinder"] = ca.rootfinder("gait", "newton", c["residual"],
+                                    {"abstol": 1e-12, "max_iter": 40, "error_on_fail": False,
+                                     "show_eval_warnings": False})
+    return c
+
+
+def _guard_rate(ph) -> ca.Function:
+    """``(x, gamma) -> dg/dt`` along the phase's flow."""
+    xs, gs = ca.SX.sym("x", 2 * ph.nq), ca.SX.sym("gamma")
+    return ca.Function("guard_rate", [xs, gs], [ca.dot(ca.gradient(ph.guard(xs), xs), ph.rhs(xs, gs))])
+
+
+@dataclass
+class PeriodicGait:
+    """A period-one gait: the post-impact fixed point and its stability.
+
+    Attributes
+    ----------
+    walker : HybridWalker
+    slope : float
+        rad.
+    state : numpy.ndarray
+        Post-impact state (the walker's :attr:`~HybridWalker.labels`), rad and rad/s.
+    phase_times : numpy.ndarray
+        Duration of each phase, s (dimensionless for the simplest walker).
+    jacobian : numpy.ndarray
+        Jacobian of the step-to-step map at the fixed point.
+    eigenvalues : numpy.ndarray
+        Its eigenvalues (Floquet multipliers), largest modulus first.
+    residual : float
+        Max-norm of the fixed-point equations at the solution.
+    pre_impact : list of numpy.ndarray
+        State at the end of each phase, before its impact.
+    """
+
+    walker: HybridWalker = field(repr=False)
+    slope: float
+    state: np.ndarray
+    phase_times: np.ndarray
+    jacobian: np.ndarray = field(repr=False)
+    eigenvalues: np.ndarray
+    residual: float
+    pre_impact: list = field(repr=False)
+
+    @property
+    def period(self) -> float:
+        """Step period, s (dimensionless for the simplest walker)."""
+        return float(np.sum(self.phase_times))
+
+    @property
+    def spectral_radius(self) -> float:
+        """Largest modulus of the eigenvalues."""
+        return float(np.max(np.abs(self.eigenvalues)))
+
+    @property
+    def stable(self) -> bool:
+        """True when every eigenvalue lies inside the unit circle."""
+        return self.spectral_radius < 1.0
+
+    @property
+    def step_length(self) -> float:
+        """Distance between the feet at heel strike, along the slope, m."""
+        ph = self.walker.phases[-1]
+        pts = np.asarray(ph.points(self.pre_impact[-1]))
+        j = ph.point_names.index("swing_foot")
+        return float(pts[0, j])
+
+    def published(self) -> dict:
+        """The post-impact state in the convention of the walker's reference paper.
+
+        Compass: Goswami's ``[theta_sw, theta_st, thetadot_sw, thetadot_st]``, angles from the
+        vertical. Kneed: ``[theta_st, theta_thigh, theta_shank]`` from the vertical and rates.
+        Simplest: Garcia's ``[theta, phi, thetadot, phidot]`` from the slope normal.
+
+        Examples
+        --------
+        >>> from gaitdyn.passive import find_gait, compass_walker
+        >>> gait = find_gait(compass_walker(), 0.05236)
+        >>> [round(v, 3) for v in gait.published()["state"]]
+        [-0.323, 0.219, -0.377, -1.092]
+        """
+        z, gam = self.state, self.slope
+        if self.walker.name == "compass":
+            th_st, th_sw = z[0] - gam, z[0] + z[1] - gam
+            return {"labels": ["theta_sw", "theta_st", "thetadot_sw", "thetadot_st"],
+                    "state": [float(v) for v in (th_sw, th_st, z[2] + z[3], z[2])]}
+        if self.walker.name == "kneed":
+            a = [z[0], z[0] + z[1], z[0] + z[1] + z[2]]
+            r = [z[3], z[3] + z[4], z[3] + z[4] + z[5]]
+            return {"labels": ["theta_st", "theta_thigh", "theta_shank", "thetadot_st", "thetadot_thigh",
+                               "thetadot_shank"], "state": [float(v - gam) for v in a] + [float(v) for v in r]}
+        return {"labels": list(self.walker.labels), "state": [float(v) for v in z]}
+
+
+def _phase_guesses(w: HybridWalker, z, gamma):
+    sim = simulate_step(w, z, gamma)
+    return np.array([seg["t"][-1] - seg["t"][0] for seg in sim["phases"]]), sim
+
+
+def _jacobian(w: HybridWalker, wv, gamma):
+    c = _functions(w)
+    out, J = c["step_jac"](wv, gamma)
+    J = np.asarray(J)
+    nz = w.nx
+    Pz, Pt, Gz, Gt = J[:nz, :nz], J[:nz, nz:], J[nz:, :nz], J[nz:, nz:]
+    dtau = -np.linalg.solve(Gt, Gz)
+    return Pz + Pt @ dtau, np.asarray(out).ravel()
+
+
+def _gait_from(w, wv, gamma, residual):
+    c = _functions(w)
+    nz = w.nx
+    M, _ = _jacobian(w, wv, gamma)
+    ev = np.linalg.eigvals(M)
+    ev = ev[np.argsort(-np.abs(ev), kind="stable")]
+    # states before each impact
+    x = wv[:nz]
+    pre = []
+    for i, ph in enumerate(w.phases):
+        xs = c[f"rk{i}"].mapaccum(ph.n_steps)(x, wv[nz + i] / ph.n_steps, gamma)
+        xe = np.asarray(xs[:, -1]).ravel()
+        pre.append(xe)
+        x = np.asarray(ph.impact(xe, gamma)).ravel()
+    return PeriodicGait(w, float(gamma), np.array(wv[:nz]), np.array(wv[nz:]), M, ev, float(residual), pre)
+
+
+def _check(w, wv, gamma):
+    """Residual max-norm, and whether the solution is a genuine gait (positive times, valid events)."""
+    c = _functions(w)
+    r = np.asarray(c["residual"](wv, gamma)).ravel()
+    res = float(np.max(np.abs(r))) if np.all(np.isfinite(r)) else float("inf")
+    nz = w.nx
+    # a genuine step: finite, phases of non-trivial length, legs apart (not the standing solution)
+    ok = bool(np.all(np.isfinite(wv)) and np.all(wv[nz:] > 0.02 * np.sqrt(w.l / w.g)) and abs(wv[1]) > 1e-3)
+    if ok:
+        x = wv[:nz]
+        for i, ph in enumerate(w.phases):
+            xs = c[f"rk{i}"].mapaccum(ph.n_steps)(x, wv[nz + i] / ph.n_steps, gamma)
+            xe = np.asarray(xs[:, -1]).ravel()
+            if float(ph.valid(xe, x)) <= 0:
+                ok = False
+                break
+            x = np.asarray(ph.impact(xe, gamma)).ravel()
+    return res, bool(ok)
+
+
+def find_gait(walker: HybridWalker, slope: float, guess=None, *, phase_times=None, tol: float = 1e-10,
+              iterate: int = 30) -> PeriodicGait:
+    """Find a period-one gait: a fixed point of the step-to-step map with free step time.
+
+    Parameters
+    ----------
+    walker : HybridWalker
+    slope : float
+        rad, downhill in +x.
+    guess : array_like, optional
+        Rough post-impact state; the walker's own guess by default.
+    phase_times : array_like, keyword-only, optional
+        Guess of the phase durations, s; by default measured by simulating one step from ``guess``.
+    tol : float, keyword-only
+        Largest accepted residual of the fixed-point equations.
+    iterate : int, keyword-only
+        If Newton fails from the guess, walk up to this many steps (a stable gait attracts) and retry.
+
+    Returns
+    -------
+    PeriodicGait
+
+    Raises
+    ------
+    ConvergenceError
+        "no periodic gait found near this guess", with the last residual.
+
+    Examples
+    --------
+    >>> from gaitdyn.passive import simplest_walker
+    >>> gait = find_gait(simplest_walker(), 0.009)
+    >>> round(float(gait.state[0]), 6), round(gait.period, 4), gait.stable
+    (0.200311, 3.8825, True)
+    """
+    c = _functions(walker)
+    z = np.asarray(walker.guess(slope) if guess is None else guess, dtype=float)
+    last, why = float("inf"), "it diverged"
+
+    def starts():
+        if phase_times is not None:
+            yield z, np.asarray(phase_times, dtype=float)
+        elif walker.time_guess is not None:
+            yield z, np.asarray(walker.time_guess(slope), dtype=float)
+        yield z, None  # event times from a simulated step
+        if iterate:  # walk towards an attracting gait, then retry
+            zi = z
+            for _ in range(iterate):
+                zi = simulate_step(walker, zi, slope)["end"]
+            yield zi, None
+
+    it = starts()
+    while True:
+        try:
+            z0, taus = next(it)
+            if taus is None:
+                taus, _ = _phase_guesses(walker, z0, slope)
+            wv = np.asarray(c["rootfinder"](np.concatenate([z0, taus]), slope)).ravel()
+            res, ok = _check(walker, wv, slope)
+            if np.isfinite(res):
+                last = res
+                why = "it ended on a degenerate, non-walking solution" if res < tol else "it did not converge"
+            if ok and res < tol:
+                return _gait_from(walker, wv, slope, res)
+        except StopIteration:
+            break
+        except (ConvergenceError, RuntimeError, np.linalg.LinAlgError):
+            if phase_times is not None and iterate == 0:
+                break
+    raise ConvergenceError(f"no periodic gait found near this guess for the {walker.name} walker at slope "
+                           f"{slope:.6g} rad (last residual {last:.3g}: {why}); try another slope or guess")
+
+
+def step_map(walker: HybridWalker, state, slope: float, phase_times, *, tol: float = 1e-13, max_iter: int = 20):
+    """Apply the step-to-step map: solve the guards for the event times, return the next state.
+
+    Parameters
+    ----------
+    walker : HybridWalker
+    state : array_like
+        (nx,) or (nx, K) post-impact states (K states mapped at once).
+    slope : float or array_like
+        rad, scalar or (K,).
+    phase_times : array_like
+        (k,) or (k, K) guesses of the phase durations (the previous step's are good).
+
+    Returns
+    -------
+    next_state, phase_times : numpy.ndarray
+        NaN columns where no valid event was found (the walker fell).
+
+    Examples
+    --------
+    >>> from gaitdyn.passive import find_gait, simplest_walker
+    >>> w = simplest_walker()
+    >>> g = find_gait(w, 0.009)
+    >>> z, t = step_map(w, g.state, 0.009, g.phase_times)
+    >>> bool(np.allclose(z, g.state, atol=1e-9))
+    True
+    """
+    c = _functions(walker)
+    nz, k = walker.nx, len(walker.phases)
+    z = np.asarray(state, float)
+    single = z.ndim == 1
+    z = z.reshape(nz, -1)
+    K = z.shape[1]
+    taus = np.asarray(phase_times, float).reshape(k, -1) * np.ones((1, K))
+    gam = np.broadcast_to(np.asarray(slope, float), (K,)).reshape(1, K)
+    def call(cols, t_in):
+        n = len(cols)
+        key = f"step_tau_map{n}"
+        if key not in c:
+            c[key] = c["step_tau"].map(n)
+        return [np.asarray(a) for a in c[key](z[:, cols], t_in, gam[:, cols])]
+
+    good = np.all(np.isfinite(z), axis=0) & np.all(np.isfinite(taus), axis=0)
+    todo = np.flatnonzero(good)
+    for _ in range(max_iter):
+        if todo.size == 0:
+            break
+        _, G, Gdot, _ = call(todo, taus[:, todo])
+        # Newton on each event time in turn (the guards' Jacobian in tau is lower triangular)
+        dt = G / Gdot
+        taus[:, todo] -= dt
+        ok = np.all(np.isfinite(dt), axis=0)
+        good[todo[~ok]] = False
+        todo = todo[ok & (np.max(np.abs(np.where(np.isfinite(dt), dt, 0.0)), axis=0) > tol)]
+    good[todo] = False  # not converged
+    znext = np.full((nz, K), np.nan)
+    cols = np.flatnonzero(good)
+    if cols.size:
+        zn, G, _, valid = call(cols, taus[:, cols])
+        ok = (np.all(taus[:, cols] > 0, axis=0) & np.all(np.abs(G) < 1e-9, axis=0) & np.all(valid > 0, axis=0)
+              & np.all(np.isfinite(zn), axis=0))
+        znext[:, cols[ok]] = zn[:, ok]
+        good[cols[~ok]] = False
+    taus[:, ~good] = np.nan
+    if single:
+        return znext[:, 0], taus[:, 0]
+    return znext, taus
+
+
+def map_jacobian_fd(gait: PeriodicGait, *, eps: float = 1e-6) -> np.ndarray:
+    """Central finite differences of the step-to-step map at the gait (event times re-solved).
+
+    Examples
+    --------
+    >>> from gaitdyn.passive import find_gait, simplest_walker
+    >>> g = find_gait(simplest_walker(), 0.009)
+    >>> bool(np.allclose(map_jacobian_fd(g), g.jacobian, atol=1e-6))
+    True
+    """
+    nz = gait.walker.nx
+    cols = []
+    for i in range(nz):
+        e = np.zeros(nz)
+        e[i] = eps
+        zp, _ = step_map(gait.walker, gait.state + e, gait.slope, gait.phase_times)
+        zm, _ = step_map(gait.walker, gait.state - e, gait.slope, gait.phase_times)
+        cols.append((zp - zm) / (2 * eps))
+    return np.column_stack(cols)
+
+
+def simulate_step(walker: HybridWalker, state, slope: float, *, dt: float | None = None, t_max: float | None = None):
+    """Simulate one step from a post-impact state, detecting the events (RK4, event refined by Newton).
+
+    Parameters
+    ----------
+    walker : HybridWalker
+    state : array_like
+        Post-impact state, rad and rad/s.
+    slope : float
+        rad.
+    dt : float, keyword-only, optional
+        Integration step, s (default ``0.025 sqrt(l/g)``, about 1/150 of a step; DOP853 steps).
+    t_max : float, keyword-only, optional
+        Give up after this time per phase, s.
+
+    Returns
+    -------
+    dict
+        ``phases``: one dict per phase with ``t`` (s, from the start of the step) and ``x`` (states,
+        time on the first axis) ending at the event (pre-impact); ``end``: the next post-impact state.
+
+    Raises
+    ------
+    ConvergenceError
+        When an event is not reached (the walker falls).
+
+    Examples
+    --------
+    >>> from gaitdyn.passive import simplest_walker
+    >>> w = simplest_walker()
+    >>> s = simulate_step(w, w.guess(0.009), 0.009)
+    >>> bool(3.5 < s["phases"][0]["t"][-1] < 4.2)
+    True
+    """
+    c = _functions(walker)
+    scale = np.sqrt(walker.l / walker.g)
+    dt = dt or 0.025 * scale
+    t_max = t_max or 20.0 * scale
+    x = np.asarray(state, float)
+    t = 0.0
+    phases = []
+    for i, ph in enumerate(walker.phases):
+        rk = c[f"rk{i}"]
+        x_start = x.copy()
+        ts, xs = [t], [x]
+        g_prev = float(ph.guard(x))
+        t0 = t
+        while True:
+            xn = np.asarray(rk(x, dt, slope)).ravel()
+            gn = float(ph.guard(xn))
+            if not np.all(np.isfinite(xn)) or t - t0 > t_max or abs(xn[0]) > np.pi / 2:
+                raise ConvergenceError(f"the {walker.name} walker fell: no {ph.name} event within {t - t0:.3g} s")
+            if g_prev < 0 <= gn and float(ph.valid(xn, x_start)) > 0:
+                # refine the event inside this step by the secant method on h
+                lo, hi, glo, ghi = 0.0, dt, g_prev, gn
+                h = dt * glo / (glo - ghi)
+                for _ in range(40):
+                    xh = np.asarray(rk(x, h, slope)).ravel()
+                    gh = float(ph.guard(xh))
+                    if abs(gh) < 1e-14:
+                        break
+                    if gh < 0:
+                        lo, glo = h, gh
+                    else:
+                        hi, ghi = h, gh
+                    h = lo + (hi - lo) * glo / (glo - ghi)
+                t += h
+                ts.append(t)
+                xs.append(xh)
+                break
+            x, g_prev = xn, gn
+            t += dt
+            ts.append(t)
+            xs.append(x)
+        phases.append({"t": np.array(ts), "x": np.array(xs), "name": ph.name})
+        x = np.asarray(ph.impact(xs[-1], slope)).ravel()
+    return {"phases": phases, "end": x}
+
+
+def simulate(walker: HybridWalker, state, slope: float, n_steps: int, *, dt: float | None = None) -> list:
+    """Simulate ``n_steps`` steps from a post-impact state (see :func:`simulate_step`).
+
+    Returns
+    -------
+    list of dict
+        One :func:`simulate_step` result per step, times from the start of the first step.
+
+    Examples
+    --------
+    >>> from gaitdyn.passive import simplest_walker
+    >>> w = simplest_walker()
+    >>> len(simulate(w, w.guess(0.009), 0.009, 2))
+    2
+    """
+    out, t0 = [], 0.0
+    x = np.asarray(state, float)
+    for _ in range(n_steps):
+        s = simulate_step(walker, x, slope, dt=dt)
+        for ph in s["phases"]:
+            ph["t"] = ph["t"] + t0
+        t0 = s["phases"][-1]["t"][-1]
+        out.append(s)
+        x = s["end"]
+    return out

@@ -1,0 +1,101 @@
+"""Plots of passive walking: the bifurcation diagram and the limit cycle's phase portrait (PNG)."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from gaitdyn.io import atomic_write
+
+__all__ = ["plot_bifurcation", "plot_limit_cycle"]
+
+
+def _figure():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_bifurcation(diagram: dict, path: str | os.PathLike, *, title: str = "") -> None:
+    """Step period of the recorded steps against slope (the period-doubling cascade), as PNG.
+
+    Parameters
+    ----------
+    diagram : dict
+        From :func:`gaitdyn.passive.bifurcation_diagram` (``slope`` rad, ``period``), optionally
+        with ``branch`` (its period-doubling slope is marked).
+    path : path-like
+        PNG file.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = {"slope": np.array([0.01, 0.02]), "period": np.array([[3.9, 3.8], [3.9, 3.7]])}
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "b.png"
+    >>> plot_bifurcation(d, p)
+    >>> p.stat().st_size > 1000
+    True
+    """
+    plt = _figure()
+    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=120)
+    s = np.asarray(diagram["slope"])
+    per = np.asarray(diagram["period"])
+    ax.plot(np.broadcast_to(s, per.shape).ravel(), per.ravel(), "k.", markersize=1.5)
+    branch = diagram.get("branch")
+    if branch is not None and getattr(branch, "period_doubling", None):
+        ax.axvline(branch.period_doubling, color="C3", lw=0.8, ls="--",
+                   label=f"period doubling, slope {branch.period_doubling:.5f} rad")
+        ax.legend(loc="best", fontsize=8)
+    ax.set_xlabel("slope (rad)")
+    ax.set_ylabel("step period")
+    ax.set_title(title or "Bifurcation diagram")
+    fig.tight_layout()
+    with atomic_write(path, "wb") as fh:
+        fig.savefig(fh, format="png")
+    plt.close(fig)
+
+
+def plot_limit_cycle(steps: list, path: str | os.PathLike, *, labels=("stance leg angle", "hip angle"),
+                     title: str = "") -> None:
+    """Phase portrait (angle, rate) of the first two coordinates over simulated steps, as PNG.
+
+    Parameters
+    ----------
+    steps : list of dict
+        From :func:`gaitdyn.passive.simulate`: the stance angle ``x[:, 0]`` and the walker's second
+        coordinate (hip angle; Garcia's ``phi`` for the simplest walker), rad, against their rates.
+    path : path-like
+        PNG file.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from gaitdyn.passive import simplest_walker, find_gait, simulate
+    >>> w = simplest_walker(); g = find_gait(w, 0.009)
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "c.png"
+    >>> plot_limit_cycle(simulate(w, g.state, 0.009, 1), p)
+    >>> p.exists()
+    True
+    """
+    plt = _figure()
+    fig, ax = plt.subplots(figsize=(5.5, 4.5), dpi=120)
+    for step in steps:
+        for ph in step["phases"]:
+            x = ph["x"]
+            nq = x.shape[1] // 2
+            ax.plot(x[:, 0], x[:, nq], color="C0", lw=1)
+            ax.plot(x[:, 1], x[:, nq + 1], color="C1", lw=1)
+    ax.plot([], [], color="C0", label=labels[0])
+    ax.plot([], [], color="C1", label=labels[1])
+    ax.set_xlabel("angle (rad)")
+    ax.set_ylabel("angular rate")
+    ax.legend(fontsize=8)
+    ax.set_title(title or "Limit cycle")
+    fig.tight_layout()
+    with atomic_write(path, "wb") as fh:
+        fig.savefig(fh, format="png")
+    plt.close(fig)
