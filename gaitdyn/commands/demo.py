@@ -63,24 +63,24 @@ def run(args) -> int:
     with atomic_write(urdf) as fh:
         fh.write(body7(params))
     print(format_table(params))
-    lines.append(f"subject model (URDF)        {urdf}")
+    lines.append(f"subject model (URDF)           {urdf}")
 
     print("\ngenerating a synthetic walking trial ...")
     trial = generate_trial(1.80, 72.6, "male")
     files = write_trial(trial, out / "trial")
-    lines.append(f"synthetic trial (C3D)       {files['c3d']}")
-    lines.append(f"its true joint moments      {files['truth']}")
+    lines.append(f"synthetic trial (C3D)          {files['c3d']}")
+    lines.append(f"its true joint moments         {files['truth']}")
 
     print("computing joint moments from the C3D (gaitdyn moments) ...")
     result = compute_moments(files["c3d"])
     paths = write_outputs(result, out / "moments")
     write_html(paths["trajectory"], out / "moments" / "replay.html")
     errors = _rms_percent(result, _read_truth(files["truth"]))
-    lines.append(f"joint moments (CSV)         {paths['moments']}")
-    lines.append(f"gait-cycle curves (CSV)     {paths['cycles']}")
-    lines.append(f"OpenSim files               {paths['sto']}, {paths['ik']}, {paths['grf']}")
-    lines.append(f"plots                       {paths['angles_png']}, {paths['moments_png']}, {paths['grf_png']}")
-    lines.append(f"3-D replay of the trial     {out / 'moments' / 'replay.html'}")
+    lines.append(f"joint moments (CSV)            {paths['moments']}")
+    lines.append(f"gait-cycle curves (CSV)        {paths['cycles']}")
+    lines.append(f"OpenSim files                  {paths['sto']}, {paths['ik']}, {paths['grf']}")
+    lines.append(f"plots                          {paths['angles_png']}, {paths['moments_png']}, {paths['grf_png']}")
+    lines.append(f"3-D replay of the trial        {out / 'moments' / 'replay.html'}")
 
     print("finding the compass gait's periodic orbit ...")
     lines += _passive(out)
@@ -102,4 +102,18 @@ def _read_truth(path: Path) -> dict[str, np.ndarray]:
 
 
 def _passive(out: Path) -> list[str]:
-    return []
+    """Goswami's compass gait on a 3 deg slope: its fixed point, stability and a replay of 8 steps."""
+    from gaitdyn.passive import compass_walker, find_gait
+    from gaitdyn.passive.replay import walk
+    from gaitdyn.viz import write_html
+
+    gait = find_gait(compass_walker(), np.deg2rad(3.0))
+    print(f"compass gait at 3 deg: period {gait.period:.4f} s, step length {gait.step_length:.4f} m, "
+          f"|lambda|max {gait.spectral_radius:.3f} ({'stable' if gait.stable else 'unstable'})")
+    traj = walk(gait, 8)
+    folder = out / "passive"
+    folder.mkdir(exist_ok=True)
+    traj.save(folder / "compass_walk.npz")
+    write_html(traj, folder / "compass_replay.html")
+    return [f"compass gait trajectory        {folder / 'compass_walk.npz'}",
+            f"3-D replay of the compass gait {folder / 'compass_replay.html'}"]

@@ -31,6 +31,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--transient", type=int, default=300, help="sweep: steps discarded per slope (default 300)")
     p.add_argument("--record", type=int, default=32, help="sweep: steps kept per slope (default 32)")
     p.add_argument("--steps", type=int, help="simulate N steps from the fixed point, save a Trajectory (.npz)")
+    p.add_argument("--replay", action="store_true", help="with --steps: also write STEM.html, the 3-D replay")
     p.add_argument("-o", "--output", help="output stem: STEM.csv + STEM.png (sweep), STEM.npz (steps); "
                    "default passive_<walker>")
     return p
@@ -154,6 +155,10 @@ def run(args) -> int:
         outputs += [stem.with_suffix(".csv"), stem.with_suffix(".png")]
     if args.steps:
         outputs.append(stem.with_suffix(".npz"))
+    if args.replay and not args.steps:
+        raise ModelError("--replay needs --steps N (the steps to replay)")
+    if args.replay:
+        outputs.insert(-1, stem.with_suffix(".html"))
     for o in outputs:
         check_output_file(o)
     walker = build_walker(args.walker, params, g)
@@ -184,4 +189,9 @@ def run(args) -> int:
         traj = walk(gait, args.steps)
         traj.save(outputs[-1])
         print(f"wrote {args.steps} steps ({len(traj.time)} samples) to {outputs[-1]}")
+        if args.replay:
+            from gaitdyn.viz import write_html
+
+            write_html(traj, outputs[-2])
+            print(f"wrote the replay to {outputs[-2]}")
     return 0
