@@ -30,7 +30,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--sweep", help="START:STOP:STEP[deg|rad]: continuation and bifurcation diagram (PNG+CSV)")
     p.add_argument("--transient", type=int, default=300, help="sweep: steps discarded per slope (default 300)")
     p.add_argument("--record", type=int, default=32, help="sweep: steps kept per slope (default 32)")
-    p.add_argument("--steps", type=int, help="simulate N steps from the fixed point, save a Trajectory (.npz)")
+    p.add_argument("--steps", type=int, help="simulate N steps from the fixed point: STEM.npz (trajectory) and "
+                   "STEM_limit_cycle.png (phase portrait)")
     p.add_argument("--replay", action="store_true", help="with --steps: also write STEM.html, the 3-D replay")
     p.add_argument("-o", "--output", help="output stem: STEM.csv + STEM.png (sweep), STEM.npz (steps); "
                    "default passive_<walker>")
@@ -154,7 +155,7 @@ def run(args) -> int:
     if slopes is not None:
         outputs += [stem.with_suffix(".csv"), stem.with_suffix(".png")]
     if args.steps:
-        outputs.append(stem.with_suffix(".npz"))
+        outputs += [stem.with_name(stem.name + "_limit_cycle.png"), stem.with_suffix(".npz")]
     if args.replay and not args.steps:
         raise ModelError("--replay needs --steps N (the steps to replay)")
     if args.replay:
@@ -181,10 +182,17 @@ def run(args) -> int:
         print(f"continuation: {len(b.gaits)} of {len(slopes)} slopes, period doubling: {pd}"
               + (f"; branch stopped at {b.slopes[-1]:.6g} rad" if b.stopped else ""))
         write_diagram_csv(d, outputs[0])
-        plot_bifurcation(d, outputs[1], title=f"{args.walker} walker: bifurcation diagram")
+        plot_bifurcation(d, outputs[1], title=f"{args.walker} walker: bifurcation diagram",
+                         time_unit="sqrt(l/g)" if args.walker == "simplest" else "s")
         print(f"wrote {outputs[0]} and {outputs[1]}")
     if args.steps:
+        from gaitdyn.passive import simulate
         from gaitdyn.passive.replay import walk
+        from gaitdyn.viz.passive_plots import plot_limit_cycle
+
+        plot_limit_cycle(simulate(walker, gait.state, slope, args.steps), outputs[-2 - bool(args.replay)],
+                         title=f"{args.walker} walker: limit cycle",
+                         time_unit="sqrt(l/g)" if args.walker == "simplest" else "s")
 
         traj = walk(gait, args.steps)
         traj.save(outputs[-1])

@@ -5,22 +5,15 @@ from __future__ import annotations
 import os
 
 import numpy as np
+from matplotlib.figure import Figure
 
-from gaitdyn.io import atomic_write
+from gaitdyn.viz.plots import save_png
 
 __all__ = ["plot_bifurcation", "plot_limit_cycle"]
 
 
-def _figure():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def plot_bifurcation(diagram: dict, path: str | os.PathLike, *, title: str = "") -> None:
+def plot_bifurcation(diagram: dict, path: str | os.PathLike | None = None, *, title: str = "",
+                     time_unit: str = "s") -> Figure:
     """Step period of the recorded steps against slope (the period-doubling cascade), as PNG.
 
     Parameters
@@ -28,20 +21,25 @@ def plot_bifurcation(diagram: dict, path: str | os.PathLike, *, title: str = "")
     diagram : dict
         From :func:`gaitdyn.passive.bifurcation_diagram` (``slope`` rad, ``period``), optionally
         with ``branch`` (its period-doubling slope is marked).
-    path : path-like
+    path : path-like, optional
         PNG file.
+    time_unit : str
+        Unit of the step period (``s``; the simplest walker's is ``sqrt(l/g)``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
 
     Examples
     --------
     >>> import tempfile, pathlib
     >>> d = {"slope": np.array([0.01, 0.02]), "period": np.array([[3.9, 3.8], [3.9, 3.7]])}
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "b.png"
-    >>> plot_bifurcation(d, p)
-    >>> p.stat().st_size > 1000
-    True
+    >>> plot_bifurcation(d, p).axes[0].get_ylabel()
+    'step period (s)'
     """
-    plt = _figure()
-    fig, ax = plt.subplots(figsize=(7, 4.5), dpi=120)
+    fig = Figure(figsize=(7, 4.5))
+    ax = fig.add_subplot()
     s = np.asarray(diagram["slope"])
     per = np.asarray(diagram["period"])
     ax.plot(np.broadcast_to(s, per.shape).ravel(), per.ravel(), "k.", markersize=1.5)
@@ -51,16 +49,16 @@ def plot_bifurcation(diagram: dict, path: str | os.PathLike, *, title: str = "")
                    label=f"period doubling, slope {branch.period_doubling:.5f} rad")
         ax.legend(loc="best", fontsize=8)
     ax.set_xlabel("slope (rad)")
-    ax.set_ylabel("step period")
+    ax.set_ylabel(f"step period ({time_unit})")
     ax.set_title(title or "Bifurcation diagram")
     fig.tight_layout()
-    with atomic_write(path, "wb") as fh:
-        fig.savefig(fh, format="png")
-    plt.close(fig)
+    if path is not None:
+        save_png(fig, path)
+    return fig
 
 
-def plot_limit_cycle(steps: list, path: str | os.PathLike, *, labels=("stance leg angle", "hip angle"),
-                     title: str = "") -> None:
+def plot_limit_cycle(steps: list, path: str | os.PathLike | None = None, *,
+                     labels=("stance leg angle", "hip angle"), title: str = "", time_unit: str = "s") -> Figure:
     """Phase portrait (angle, rate) of the first two coordinates over simulated steps, as PNG.
 
     Parameters
@@ -68,8 +66,15 @@ def plot_limit_cycle(steps: list, path: str | os.PathLike, *, labels=("stance le
     steps : list of dict
         From :func:`gaitdyn.passive.simulate`: the stance angle ``x[:, 0]`` and the walker's second
         coordinate (hip angle; Garcia's ``phi`` for the simplest walker), rad, against their rates.
-    path : path-like
+    path : path-like, optional
         PNG file.
+    time_unit : str
+        Time unit of the rates (``s``; the simplest walker's is ``sqrt(l/g)``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One axes: a line per coordinate and phase, two legend entries.
 
     Examples
     --------
@@ -77,12 +82,11 @@ def plot_limit_cycle(steps: list, path: str | os.PathLike, *, labels=("stance le
     >>> from gaitdyn.passive import simplest_walker, find_gait, simulate
     >>> w = simplest_walker(); g = find_gait(w, 0.009)
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "c.png"
-    >>> plot_limit_cycle(simulate(w, g.state, 0.009, 1), p)
-    >>> p.exists()
-    True
+    >>> plot_limit_cycle(simulate(w, g.state, 0.009, 1), p, time_unit="sqrt(l/g)").axes[0].get_xlabel()
+    'angle (rad)'
     """
-    plt = _figure()
-    fig, ax = plt.subplots(figsize=(5.5, 4.5), dpi=120)
+    fig = Figure(figsize=(5.5, 4.5))
+    ax = fig.add_subplot()
     for step in steps:
         for ph in step["phases"]:
             x = ph["x"]
@@ -92,10 +96,10 @@ def plot_limit_cycle(steps: list, path: str | os.PathLike, *, labels=("stance le
     ax.plot([], [], color="C0", label=labels[0])
     ax.plot([], [], color="C1", label=labels[1])
     ax.set_xlabel("angle (rad)")
-    ax.set_ylabel("angular rate")
+    ax.set_ylabel(f"angular rate (rad/{time_unit})")
     ax.legend(fontsize=8)
     ax.set_title(title or "Limit cycle")
     fig.tight_layout()
-    with atomic_write(path, "wb") as fh:
-        fig.savefig(fh, format="png")
-    plt.close(fig)
+    if path is not None:
+        save_png(fig, path)
+    return fig
