@@ -8,6 +8,7 @@ A *planar model* is what every gaitdyn builder makes: a tree whose joints are Pi
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,8 +51,28 @@ def _body_name(model: pin.Model, jid: int) -> str:
     return model.names[jid]
 
 
+_STRUCTURES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def planar_structure(model: pin.Model) -> PlanarStructure:
-    """Analyse ``model``; raise :class:`ModelError` unless it is planar (see the module docstring)."""
+    """Analyse ``model``; raise :class:`ModelError` unless it is planar (see the module docstring).
+
+    The result is cached per model object (a Pinocchio ``Model`` is constant once built, as
+    Pinocchio's own algorithms assume): callers may ask for it at every step of a simulation.
+    """
+    try:
+        return _STRUCTURES[model]
+    except (KeyError, TypeError):
+        pass
+    structure = _analyse(model)
+    try:
+        _STRUCTURES[model] = structure
+    except TypeError:  # not weak-referenceable: no cache
+        pass
+    return structure
+
+
+def _analyse(model: pin.Model) -> PlanarStructure:
     nb = model.njoints - 1
     if nb < 1:
         raise ModelError("the model has no joints")
