@@ -41,6 +41,7 @@ from gaitdyn.dynamics import ContactLoad, InverseDynamics, clinical_moments, pla
 from gaitdyn.errors import NoGaitCycleError, SubjectParameterError
 from gaitdyn.mocap import filters, gaps, markersets
 from gaitdyn.mocap.events import gait_cycles, plate_events, zeni_events
+from gaitdyn.mocap.frames import apply_rotation, lab_to_isb
 from gaitdyn.mocap.kinematics import angle_from_vertical, joint_angles, segment_angles
 from gaitdyn.mocap.opensim import grf_from_table, read_sto
 from gaitdyn.mocap.trial import Event, Trial
@@ -265,8 +266,12 @@ def compute_moments(
         raise SubjectParameterError(f"side must be both, right or left, got {side!r}")
     if not isinstance(trial, Trial):
         trial = Trial.from_c3d(trial, cop_threshold=cop_threshold)
-    trial = trial.to_isb(lab_mapping)
-    notes = [f"lab axes -> ISB: {trial.lab_to_isb.round(3).tolist()}"]
+    if trial.lab_to_isb is None or lab_mapping is not None:
+        rotation, report = lab_to_isb(trial, lab_mapping)
+        trial = apply_rotation(trial, rotation)
+    else:
+        report = "the trial is in ISB axes already"
+    notes = [f"lab axes -> ISB: {report}"]
     ms = markersets.detect_markerset(trial.markers) if markers is None else markersets.load_markerset(markers)
     notes.append(f"marker set: {ms.name}")
     needed = markersets.used_labels(ms, trial.markers)
