@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -176,7 +177,8 @@ def run(args) -> int:
         from gaitdyn.passive.continuation import bifurcation_diagram, write_diagram_csv
         from gaitdyn.viz.passive_plots import plot_bifurcation
 
-        d = bifurcation_diagram(walker, slopes, transient=args.transient, record=args.record)
+        d = bifurcation_diagram(walker, slopes, transient=args.transient, record=args.record,
+                                progress=sys.stderr.isatty())
         b = d["branch"]
         pd = f"{b.period_doubling:.6f} rad" if b.period_doubling else "not in the range"
         print(f"continuation: {len(b.gaits)} of {len(slopes)} slopes, period doubling: {pd}"

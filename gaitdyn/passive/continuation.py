@@ -133,7 +133,7 @@ def period_doubling(walker: HybridWalker, lo: float, hi: float, n: int = 12) -> 
 
 
 def bifurcation_diagram(walker: HybridWalker, slopes, *, transient: int = 150, record: int = 32,
-                        perturb: float = 1e-4) -> dict:
+                        perturb: float = 1e-4, progress: bool = False) -> dict:
     """Iterate the step-to-step map at each slope: period one, two, four and chaos.
 
     The period-one branch is followed first (:func:`continue_in_slope`); at each slope the map is
@@ -150,6 +150,8 @@ def bifurcation_diagram(walker: HybridWalker, slopes, *, transient: int = 150, r
         Steps discarded and steps kept.
     perturb : float, keyword-only
         Perturbation of the starting state, rad.
+    progress : bool, keyword-only
+        Show a progress bar over the iterated steps (on stderr).
 
     Returns
     -------
@@ -179,7 +181,12 @@ def bifurcation_diagram(walker: HybridWalker, slopes, *, transient: int = 150, r
     z[1] += 2 * perturb if walker.name == "simplest" else -2 * perturb
     theta = np.full((record, K), np.nan)
     period = np.full((record, K), np.nan)
-    for it in range(transient + record):
+    steps = range(transient + record)
+    if progress:
+        from tqdm import tqdm
+
+        steps = tqdm(steps, desc="iterating the step map", unit="step")
+    for it in steps:
         alive = np.all(np.isfinite(z), axis=0)
         if not alive.any():
             break
