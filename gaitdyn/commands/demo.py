@@ -29,26 +29,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     return p
 
 
-def _rms_percent(result, truth: dict) -> dict[str, float]:
-    """RMS error of each recovered moment over the kinetic cycles, % of the true peak."""
-    signs = {"hip": ("extension", -1.0), "knee": ("extension", 1.0), "ankle": ("plantarflexion", -1.0)}
-    out = {}
-    for side in result.sides:
-        k = side[0].lower()
-        for t0, t1, ok in result.cycles[side]:
-            if not ok:
-                continue
-            sel = (result.time >= t0) & (result.time <= t1)
-            for joint, (word, sign) in signs.items():
-                true = sign * np.interp(result.time[sel], truth["time_s"], truth[f"{joint}_{k}_tau_Nm"])
-                est = result.columns[f"{joint}_{k}_{word}_moment_Nm"][sel]
-                err = 100 * np.sqrt(np.mean((est - true) ** 2)) / np.abs(true).max()
-                out[f"{joint}_{k}"] = max(out.get(f"{joint}_{k}", 0.0), float(err))
-    return out
-
-
 def run(args) -> int:
-    from gaitdyn.datasets import generate_trial, write_trial
+    from gaitdyn.datasets import generate_trial, read_truth, recovery_errors, write_trial
     from gaitdyn.moments.outputs import write_outputs
     from gaitdyn.moments.pipeline import compute_moments
     from gaitdyn.viz import write_html
@@ -75,7 +57,7 @@ def run(args) -> int:
     result = compute_moments(files["c3d"])
     paths = write_outputs(result, out / "moments")
     write_html(paths["trajectory"], out / "moments" / "replay.html")
-    errors = _rms_percent(result, _read_truth(files["truth"]))
+    errors = recovery_errors(result, read_truth(files["truth"]))
     lines.append(f"joint moments (CSV)            {paths['moments']}")
     lines.append(f"gait-cycle curves (CSV)        {paths['cycles']}")
     lines.append(f"OpenSim files                  {paths['sto']}, {paths['ik']}, {paths['grf']}")
@@ -91,14 +73,6 @@ def run(args) -> int:
     print(f"\ndone in {time.perf_counter() - start:.1f} s; outputs:")
     print("\n".join("  " + line for line in lines))
     return 0
-
-
-def _read_truth(path: Path) -> dict[str, np.ndarray]:
-    """The truth CSV's columns (``#`` lines are comments; empty cells are NaN)."""
-    lines = [line for line in Path(path).read_text().splitlines() if not line.startswith("#")]
-    names = lines[0].split(",")
-    data = np.genfromtxt(lines[1:], delimiter=",")
-    return {n: data[:, i] for i, n in enumerate(names)}
 
 
 def _passive(out: Path) -> list[str]:

@@ -13,5 +13,7 @@ from gaitdyn.datasets.synthetic import (
     lab_to_isb_matrix,
     write_trial,
 )
+from gaitdyn.datasets.truth import read_truth, recovery_errors
 
-__all__ = ["SyntheticTrial", "generate_trial", "write_trial", "isb_to_lab", "lab_to_isb_matrix"]
+__all__ = ["SyntheticTrial", "generate_trial", "write_trial", "isb_to_lab", "lab_to_isb_matrix", "read_truth",
+           "recovery_errors"]
