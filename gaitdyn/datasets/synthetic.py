@@ -24,9 +24,12 @@ How the trial is made (ISB world: X forward, Y up, Z to the right; SI units)
    CoM follows the analytic path; it is 0 (off) because the legs then run out of reach.
 4. *Ground reaction.* The total external wrench is the root (floating-base) part of
    ``pin.rnea(q, v, a)`` (the rate of change of momentum minus gravity). Split rule: each foot
-   carries the fraction ``lambda_s`` of the whole force vector, a quintic smoothstep from the
+   carries the fraction ``lambda_s`` of the vertical force, a quintic smoothstep from the
    trailing to the leading foot between a heel strike and the contralateral toe-off
-   (``lambda_r + lambda_l = 1``). Centre of pressure rule: on the floor (y = 0), each foot's CoP is
+   (``lambda_r + lambda_l = 1``); its fore-aft force is that of a force pointing from its CoP to
+   the whole-body CoM, ``F_y,s (x_com - x_cop,s) / y_com``, plus the share ``lambda_s`` of what
+   the two such forces leave of the total (so the leading foot brakes while the trailing one
+   pushes, and the sum is exact). Centre of pressure rule: on the floor (y = 0), each foot's CoP is
    its nominal point ``x_heel_strike + foot_length * p / TOE_OFF`` (heel at heel strike, toe tip at
    toe-off) plus one shift common to both feet that closes the moment balance; in single
    support this is the unique CoP ``x = M_z / F_y`` (moment about the floor origin). Free moments
@@ -64,6 +67,7 @@ import pinocchio as pin
 from scipy.optimize import brentq
 
 from gaitdyn.anthropometry.scaling import segment_parameters
+from gaitdyn.dynamics.batch import center_of_mass
 from gaitdyn.errors import InputShapeError, ModelError
 from gaitdyn.models.loading import load
 from gaitdyn.models.subject import body7
@@ -524,10 +528,16 @@ def generate_trial(height: float = 1.80, mass: float = 72.6, sex: str = "male", 
     shift = (total[:, 2] - sum(lam[s] * fy * xnom[s] for s in SIDES)) / fy
     zfoot = {"r": half, "l": -half}
     grf, cop = {}, {}
+    # fore-aft split: each foot's force points from its CoP towards the whole-body CoM, and the
+    # part of the total that this leaves is shared like the vertical force
+    com = center_of_mass(model, q).position
+    xc = {s: xnom[s] + shift for s in SIDES}
+    toward = {s: lam[s] * fy * (com[:, 0] - xc[s]) / com[:, 1] for s in SIDES}
+    rest = total[:, 0] - sum(toward.values())
     for s in SIDES:
-        grf[s] = np.stack([lam[s] * total[:, 0], lam[s] * total[:, 1], np.zeros(n)], -1)
-        xc = np.where(lam[s] > 0, xnom[s] + shift, np.nan)
-        cop[s] = np.stack([xc, np.zeros(n), np.full(n, zfoot[s])], -1)
+        fx = toward[s] + lam[s] * rest
+        grf[s] = np.stack([fx, lam[s] * total[:, 1], np.zeros(n)], -1)
+        cop[s] = np.stack([np.where(lam[s] > 0, xc[s], np.nan), np.zeros(n), np.full(n, zfoot[s])], -1)
 
     # ground truth with the GRFs applied
     foot_joint = {s: model.getJointId(f"ankle_{s}") for s in SIDES}
