@@ -20,7 +20,7 @@ def test_unfiltered_pipeline_recovers_the_noise_free_truth(tmp_path):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "issue 9: the true moments carry 3.5-6.6 % of their peak above 6 Hz (CoP off the foot, swing "
+    "issue 9: the true moments carry 2.8-6.5 % of their peak above 6 Hz (CoP off the foot, swing "
     "accelerations, the double-support load transfer): a 6 Hz filter cannot recover them to 3 %"))
 def test_default_filtering_recovers_the_truth_to_3_percent(written):
     errors = recovery_errors(compute_moments(written["c3d"]), read_truth(written["truth"]))
