@@ -52,9 +52,9 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1, strict=True))
 
 
-def _inside(points: np.ndarray, corners: np.ndarray, margin: float) -> np.ndarray:
-    """Points (N, 3) within ``margin`` of the plate's horizontal (X, Z) bounding box."""
-    lo, hi = corners.min(axis=0) - margin, corners.max(axis=0) + margin
+def _inside(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """Points (N, 3) over the plate's horizontal (X, Z) bounding box."""
+    lo, hi = corners.min(axis=0), corners.max(axis=0)
     return ((points[:, [0, 2]] >= lo[[0, 2]]) & (points[:, [0, 2]] <= hi[[0, 2]])).all(axis=1)
 
 
@@ -110,7 +110,7 @@ def assign_plates(plates, lm: dict, rate: float, *, sides=("Right", "Left")) -> 
             dist = {s: np.nanmean(np.linalg.norm((mids[s][sl] - plate.cop[sl])[:, [0, 2]], axis=1)) for s in sides}
             side = min(dist, key=lambda s: dist[s] if np.isfinite(dist[s]) else np.inf)
             others = [s for s in sides if s != side]
-            crowded = any((_inside(mids[s][sl], plate.corners, 0.0) & grounded[s][sl]).any()
+            crowded = any((_inside(mids[s][sl], plate.corners) & grounded[s][sl]).any()
                           for s in others)
             clean = (not crowded) and a > 0 and b < n - 1
             loads = out[side]
