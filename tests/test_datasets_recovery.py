@@ -19,9 +19,6 @@ def test_unfiltered_pipeline_recovers_the_noise_free_truth(tmp_path):
     assert len(errors) == 6 and max(errors.values()) < 1.5
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "issue 9: the true moments carry 2.8-6.5 % of their peak above 6 Hz (CoP off the foot, swing "
-    "accelerations, the double-support load transfer): a 6 Hz filter cannot recover them to 3 %"))
 def test_default_filtering_recovers_the_truth_to_3_percent(written):
     errors = recovery_errors(compute_moments(written["c3d"]), read_truth(written["truth"]))
     print("6 Hz recovery, RMS % of peak:", {k: round(v, 2) for k, v in errors.items()})

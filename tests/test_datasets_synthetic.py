@@ -12,6 +12,7 @@ from gaitdyn.datasets.synthetic import (
     lab_to_isb_matrix,
     write_trial,
 )
+from gaitdyn.errors import ModelError
 from gaitdyn.models.loading import load
 
 G = 9.80665
@@ -164,8 +165,8 @@ def test_looks_like_human_walking(trial):
     assert 1.0 <= first <= 1.3 and 1.0 <= second <= 1.3 and valley < 0.9
 
 
-def test_cop_position_along_the_foot(trial):
-    """Report where the CoP falls (0 heel, 1 toe tip); known gap: it leaves the foot."""
+def test_cop_stays_under_the_foot(trial):
+    """Each foot's CoP lies between its heel and toe tip (2 cm margin) whenever it is loaded."""
     model, data, _ = load(trial.urdf)
     rel = []
     for i in range(0, len(trial.time)):
@@ -177,9 +178,7 @@ def test_cop_position_along_the_foot(trial):
         rel.append((trial.cop["r"][i, 0] - xh, trial.cop["r"][i, 0] - xt))
     rel = np.array(rel)
     print(f"\nright CoP from heel: min {rel[:, 0].min():+.3f} m; from toe: max {rel[:, 1].max():+.3f} m")
-    if rel[:, 0].min() < -0.02 or rel[:, 1].max() > 0.02:
-        pytest.xfail("CoP leaves the foot in single support (swing-leg and trunk dynamics); "
-                     "see the datasets report")
+    assert rel[:, 0].min() >= -0.02 and rel[:, 1].max() <= 0.02
 
 
 def test_truth_csv_and_determinism(trial, files):
@@ -192,3 +191,9 @@ def test_truth_csv_and_determinism(trial, files):
                                trial.tau[:, trial.joint_names.index("hip_r")], rtol=1e-6, atol=1e-6)
     again = generate_trial()
     np.testing.assert_array_equal(again.markers["RHEE"], trial.markers["RHEE"])
+
+
+def test_a_gait_the_dynamics_cannot_keep_on_the_feet_is_refused():
+    """Far from the tuned defaults the fitted CoP leaves the foot: a clear error, not a bad trial."""
+    with pytest.raises(ModelError, match="centre of pressure .* off the foot"):
+        generate_trial(speed=1.4, cadence=115, n_cycles=1)

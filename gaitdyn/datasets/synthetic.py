@@ -2,29 +2,43 @@
 
 How the trial is made (ISB world: X forward, Y up, Z to the right; SI units)
 
-1. *Pelvis path.* The mid-hip point (the root of ``body7``) moves at the mean speed ``v`` with a
-   fore-aft and a vertical oscillation at the step frequency ``f = cadence / 60``:
-   ``x = v t + A_x sin(2 pi (psi - PHASE_X))`` and ``y = y0 - A_y cos(2 pi (psi - psi_ds))``, with
-   ``psi = f (t - t_hs)`` the step phase and ``psi_ds`` the middle of double support (the pelvis is
-   lowest there and highest in mid single support). ``A_x`` is set so that the pelvis's own
-   fore-aft acceleration is :data:`FORE_AFT_BW` body weights; ``y0`` so that the hip-ankle
-   distance reaches :data:`MAX_REACH` x (thigh + shank) at heel strike and at toe-off. The HAT
-   leans :data:`TRUNK_MEAN_DEG` forward with a :data:`TRUNK_AMP_DEG` oscillation.
+1. *Pelvis path.* The mid-hip point (the root of ``body7``) moves at the mean speed ``v`` plus
+   fore-aft and vertical oscillations in the first :data:`HARMONICS` harmonics of the step
+   frequency ``f = cadence / 60`` (``x = v t + sum_k a_k sin(2 pi k psi) + b_k cos(2 pi k psi)``,
+   ``y`` alike about ``y0``, ``psi = f (t - t_hs)``). The design starts from one fore-aft
+   harmonic of :data:`FORE_AFT_BW` body weights and a vertical one of :data:`VERTICAL_AMP`,
+   lowest in mid double support; the HAT leans :data:`TRUNK_MEAN_DEG` forward with a
+   :data:`TRUNK_AMP_DEG` oscillation. :func:`_fit_pelvis` then chooses the harmonics, ``y0`` and
+   the heel's lead ``e`` on the mean pelvis path by least squares over one stride: the centre
+   of pressure must roll from heel to toe (step 4's common CoP shift, 1 cm), the total vertical
+   force must follow ``m g (1 + A_y (2 pi f)^2 / g cos(...))`` (:data:`FY_TOL` body weights),
+   and the largest hip-ankle distance is :data:`MAX_REACH` x (thigh + shank); each coefficient
+   stays within :data:`PELVIS_SWAY`, ``y0`` within -8/+5 cm of the design.
 2. *Feet.* Each stance foot rolls without slipping: it lands with its sole at
-   :data:`HEEL_STRIKE_DEG` (toes up) and rotates about its heel point (``heel_s``) to flat at
+   :data:`HEEL_STRIKE_DEG` (toes up), already turning toes-down at :data:`HEEL_STRIKE_RATE` x
+   the heel rocker's mean rate, rotates about its heel point (``heel_s``) to flat at
    :data:`FOOT_FLAT` of the cycle, lies flat, then from :data:`HEEL_RISE` rotates about its toe
-   tip (``toe_s``) to :data:`TOE_OFF_DEG` at toe-off (:data:`TOE_OFF`). Each rotation is a quintic
-   smoothstep (C2, zero rate at both ends), so the pivot hand-overs are C2 too. The swing ankle
-   follows a minimum-jerk path from its toe-off place to its next heel-strike place plus a
-   clearance bump ``64 h s^3 (1 - s)^3``, the foot angle a minimum-jerk interpolation.
+   tip (``toe_s``) to :data:`TOE_OFF_DEG` at toe-off (:data:`TOE_OFF`), still turning at
+   :data:`TOE_OFF_RATE` x the toe rocker's mean rate. Each rotation is a quintic Hermite. The
+   swing is a quintic Hermite in ankle position and foot angle from the toe-off state
+   (position, rate, acceleration) to the heel-strike state, plus a clearance bump
+   ``64 h u^3 (1 - u)^3``: the foot's path is C2 throughout.
 3. *Joint angles* by planar two-link inverse kinematics of each leg (knee flexed backwards), the
-   ankle angle the one that gives the prescribed foot angle. ``q`` is built on a 1 kHz grid (the
-   analog rate); velocities and accelerations are central differences of the smooth path (the
-   HAT angle's are analytic). ``COM_ITERATIONS > 0`` would move the pelvis so that the whole-body
-   CoM follows the analytic path; it is 0 (off) because the legs then run out of reach.
+   ankle angle the one that gives the prescribed foot angle, over one stride. Every coordinate
+   is then band-limited: expanded in stride harmonics, only those below
+   :data:`KINEMATIC_BAND_HZ` kept (human walking kinematics have almost all their power below
+   6 Hz; Winter 2009, ch. 2), and the leg's harmonics are adjusted by Gauss-Newton so that the
+   stance heel and toe stay where they landed (:func:`_refine_contacts`; ~1 mm). The joint
+   angles' nonlinear map to the segments' positions still puts harmonics above the band into
+   the whole-body fore-aft momentum; the pelvis gets the sub-millimetre fore-aft translation
+   that cancels them (:func:`_kinematics`), so that the centre of pressure, which the fore-aft
+   force moves through its moment at the height of the centre of mass, stays smooth. ``q``,
+   ``v`` and ``a`` are the sums of the harmonics and their analytic derivatives on the 1 kHz
+   grid. A gait whose dynamics put a centre of pressure more than :data:`COP_MARGIN` off its
+   foot is refused (:class:`~gaitdyn.errors.ModelError`).
 4. *Ground reaction.* The total external wrench is the root (floating-base) part of
    ``pin.rnea(q, v, a)`` (the rate of change of momentum minus gravity). Split rule: each foot
-   carries the fraction ``lambda_s`` of the vertical force, a quintic smoothstep from the
+   carries the fraction ``lambda_s`` of the vertical force, a half-cosine ramp from the
    trailing to the leading foot between a heel strike and the contralateral toe-off
    (``lambda_r + lambda_l = 1``); its fore-aft force is that of a force pointing from its CoP to
    the whole-body CoM, ``F_y,s (x_com - x_cop,s) / y_com``, plus the share ``lambda_s`` of what
@@ -64,7 +78,7 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-from scipy.optimize import brentq
+from scipy.optimize import brentq, least_squares
 
 from gaitdyn.anthropometry.scaling import segment_parameters
 from gaitdyn.dynamics.batch import center_of_mass
@@ -78,20 +92,35 @@ GRAVITY = 9.80665
 SIDES = ("r", "l")
 JOINTS = ("hip", "knee", "ankle")
 JOINT_ORDER = tuple(f"{j}_{s}" for s in SIDES for j in JOINTS)
-#: Fixed-point iterations that make the whole-body CoM follow the analytic path.
-COM_ITERATIONS = 0
 #: Gait-cycle fractions: foot flat (end of the heel rocker), heel rise, toe-off.
 FOOT_FLAT, HEEL_RISE, TOE_OFF = 0.09, 0.36, 0.62
 #: Foot (sole) angle from the floor at heel strike and toe-off, deg (toes up +).
 HEEL_STRIKE_DEG, TOE_OFF_DEG = 15.0, -48.0
+#: Foot rotation rate at toe-off, as a multiple of the toe rocker's mean rate.
+TOE_OFF_RATE = 0.75
+#: Foot rotation rate at heel strike, as a multiple of the heel rocker's mean rate.
+HEEL_STRIKE_RATE = 1.0
 #: Pelvis vertical oscillation amplitude (m) and fore-aft acceleration amplitude (body weights).
 VERTICAL_AMP, FORE_AFT_BW = 0.022, 0.08
 #: Phase of the fore-aft oscillation (step cycles after heel strike).
 PHASE_X = 0.01
 #: Hip-ankle distance at heel strike and toe-off, as a fraction of thigh + shank.
 MAX_REACH = 0.985
+#: Step-frequency harmonics of the pelvis path.
+HARMONICS = 3
+#: Bound on each pelvis harmonic coefficient in the fit, m.
+PELVIS_SWAY = 0.05
+FY_TOL = 0.02
+#: Band of the kinematics (Hz): the stride harmonics below it are kept.
+KINEMATIC_BAND_HZ = 5.5
+#: Top of the pelvis's momentum-smoothing harmonics (Hz), see :func:`_kinematics`.
+SMOOTH_MOMENTUM_HZ = 25.0
+#: Weights of the contact refinement: contact-point error (m) against joint-angle change (rad).
+CONTACT_TOL, ANGLE_TOL = 0.0005, math.radians(1.0)
 #: HAT angle (deg, + = leaning back): mean and amplitude of a step-frequency oscillation.
 TRUNK_MEAN_DEG, TRUNK_AMP_DEG = -2.0, 1.0
+#: How far (m) a centre of pressure may leave its foot (heel to toe tip) before the gait is refused.
+COP_MARGIN = 0.03
 #: Swing-ankle clearance bump height (m).
 CLEARANCE = 0.045
 #: Plate size (m, along X and across) and transducer depth below the surface (m).
@@ -133,11 +162,17 @@ def lab_to_isb_matrix() -> np.ndarray:
     return ISB_TO_LAB.T.copy()
 
 
-def _s5(x):
-    """Quintic smoothstep and its first two derivatives (per unit x), x clipped to [0, 1]."""
-    x = np.clip(x, 0.0, 1.0)
-    return (x**3 * (10 - 15 * x + 6 * x**2), 30 * x**2 * (1 - x) ** 2,
-            60 * x * (1 - x) * (1 - 2 * x))
+def _hermite5(u, y0, d0, dd0, y1, d1, dd1):
+    """Quintic Hermite on u in [0, 1] with value, first and second derivative (per unit u) at both ends.
+
+    The arguments broadcast (scalars or arrays of points' coordinates along the last axis with
+    ``u[..., None]``).
+    """
+    u2, u3 = u * u, u * u * u
+    u4, u5 = u3 * u, u3 * u2
+    return (y0 * (1 - 10 * u3 + 15 * u4 - 6 * u5) + d0 * (u - 6 * u3 + 8 * u4 - 3 * u5)
+            + dd0 * 0.5 * (u2 - 3 * u3 + 3 * u4 - u5) + dd1 * 0.5 * (u3 - 2 * u4 + u5)
+            + d1 * (-4 * u3 + 7 * u4 - 3 * u5) + y1 * (10 * u3 - 15 * u4 + 6 * u5))
 
 
 def _rot(phi):
@@ -230,8 +265,15 @@ class _Gait:
         self.t_hs0 = t_hs0  # first right heel strike
         self.half = hip_half
         w = 2 * math.pi * self.f
-        self.ax = FORE_AFT_BW * GRAVITY / w**2
-        self.psi_ds = 0.5 * (TOE_OFF - 0.5) / 0.5  # middle of double support, step cycles
+        ax = FORE_AFT_BW * GRAVITY / w**2
+        cx, sx = math.cos(2 * math.pi * PHASE_X), math.sin(2 * math.pi * PHASE_X)
+        psi_ds = 0.5 * (TOE_OFF - 0.5) / 0.5  # middle of double support, step cycles
+        cy, sy = math.cos(2 * math.pi * psi_ds), math.sin(2 * math.pi * psi_ds)
+        #: (sin, cos) coefficients of the step-frequency harmonics 1..HARMONICS, m
+        self.cx = np.zeros((HARMONICS, 2))
+        self.cy = np.zeros((HARMONICS, 2))
+        self.cx[0] = ax * cx, -ax * sx
+        self.cy[0] = -VERTICAL_AMP * sy, -VERTICAL_AMP * cy
         self.y0 = 1.0
         self.e = 0.0
         self._solve_geometry()
@@ -242,17 +284,18 @@ class _Gait:
         t = np.asarray(t, float)
         w = 2 * math.pi * self.f
         ph = w * (t - self.t_hs0)
-        sx = ph - 2 * math.pi * PHASE_X
-        sy = ph - 2 * math.pi * self.psi_ds
-        st = ph
+        kk = np.arange(1, HARMONICS + 1)[:, None]
+        sn, cs = np.sin(kk * ph), np.cos(kk * ph)
+        out = []
+        for c in (self.cx, self.cy):
+            a, b = c[:, :1], c[:, 1:]
+            out.append(((a * sn + b * cs).sum(0), (kk * w * (a * cs - b * sn)).sum(0),
+                        (-((kk * w) ** 2) * (a * sn + b * cs)).sum(0)))
+        (x, xd, xdd), (y, yd, ydd) = out
         amp_t = math.radians(TRUNK_AMP_DEG)
-        pos = np.stack([self.speed * t + self.ax * np.sin(sx),
-                        self.y0 - VERTICAL_AMP * np.cos(sy),
-                        math.radians(TRUNK_MEAN_DEG) + amp_t * np.sin(st)])
-        vel = np.stack([self.speed + self.ax * w * np.cos(sx), VERTICAL_AMP * w * np.sin(sy),
-                        amp_t * w * np.cos(st)])
-        acc = np.stack([-self.ax * w**2 * np.sin(sx), VERTICAL_AMP * w**2 * np.cos(sy),
-                        -amp_t * w**2 * np.sin(st)])
+        pos = np.stack([self.speed * t + x, self.y0 + y, math.radians(TRUNK_MEAN_DEG) + amp_t * np.sin(ph)])
+        vel = np.stack([self.speed + xd, yd, amp_t * w * np.cos(ph)])
+        acc = np.stack([xdd, ydd, -amp_t * w**2 * np.sin(ph)])
         return pos, vel, acc
 
     # feet -----------------------------------------------------------------------------------
@@ -260,14 +303,17 @@ class _Gait:
         return self.t_hs0 + (np.asarray(k, float) + (0.5 if side == "l" else 0.0)) * self.period
 
     def heel_place(self, side, k):
-        return self.pelvis(np.atleast_1d(self.strike_time(side, k)))[0][0] + self.e
+        """Heel position on the floor at strike k: ``e`` ahead of where the mean pelvis path is then."""
+        return self.speed * np.atleast_1d(self.strike_time(side, k)) + self.e
 
     def _stance_pose(self, xh, p):
         """Ankle (x, y) and foot angle of a stance foot whose heel landed at xh, phase p."""
         p = np.asarray(p, float)
-        s1 = _s5(p / FOOT_FLAT)[0]
-        s2 = _s5((p - HEEL_RISE) / (TOE_OFF - HEEL_RISE))[0]
-        phi = math.radians(HEEL_STRIKE_DEG) * (1 - s1) + math.radians(TOE_OFF_DEG) * s2
+        w = np.clip(p / FOOT_FLAT, 0.0, 1.0)
+        u = np.clip((p - HEEL_RISE) / (TOE_OFF - HEEL_RISE), 0.0, 1.0)
+        phi_hs, phi_to = math.radians(HEEL_STRIKE_DEG), math.radians(TOE_OFF_DEG)
+        phi = (_hermite5(w, phi_hs, -HEEL_STRIKE_RATE * phi_hs, 0, 0, 0, 0)
+               + _hermite5(u, 0, 0, 0, phi_to, TOE_OFF_RATE * phi_to, 0))
         R = _rot(phi)
         heel_piv = np.stack([np.full_like(p, xh), np.zeros_like(p)], -1)
         toe_piv = heel_piv + [self.lf, 0.0]
@@ -276,26 +322,42 @@ class _Gait:
         ankle = np.where((p < HEEL_RISE)[:, None], from_heel, from_toe)
         return ankle, phi
 
+    def _pivot_state(self, strike):
+        """Ankle offset from the pivot (heel at strike, toe at toe-off), its first and second
+        phase derivatives, the foot angle and its rate (per unit of cycle phase)."""
+        if strike:
+            phi = math.radians(HEEL_STRIKE_DEG)
+            dphi, r0 = -HEEL_STRIKE_RATE * phi / FOOT_FLAT, np.array([self.xa, self.ha])
+        else:
+            phi = math.radians(TOE_OFF_DEG)
+            dphi, r0 = TOE_OFF_RATE * phi / (TOE_OFF - HEEL_RISE), np.array([self.xa - self.lf, self.ha])
+        r = _rot(phi) @ r0
+        return r, dphi * np.array([-r[1], r[0]]), -dphi**2 * r, phi, dphi
+
     def foot(self, side, t):
-        """Ankle position (n, 2), foot angle (n,), stance flag, stance phase and heel place."""
+        """Ankle position (n, 2), foot angle (n,), stance flag, stance phase and heel place.
+
+        The swing is a quintic Hermite in ankle position and foot angle from the toe-off state
+        (position, rate and acceleration of the rotation about the toe) to the next heel strike
+        (at rest), plus a clearance bump ``64 h u^3 (1 - u)^3``: the foot's path is C2 throughout.
+        """
         t = np.asarray(t, float)
         u = (t - self.strike_time(side, 0)) / self.period
         k = np.floor(u).astype(int)
         p = u - k
-        ankle = np.zeros((t.size, 2))
-        phi = np.zeros(t.size)
         xh = self.heel_place(side, k)
         stance = p < TOE_OFF
         a_st, f_st = self._stance_pose(xh, np.where(stance, p, 0.0))
         xh_next = self.heel_place(side, k + 1)
-        a0, f0 = self._stance_pose(xh, np.full(t.size, TOE_OFF))
-        a1, f1 = self._stance_pose(xh_next, np.zeros(t.size))
-        tau = (p - TOE_OFF) / (1 - TOE_OFF)
-        s = _s5(tau)[0][:, None]
-        tc = np.clip(tau, 0, 1)
-        bump = 64 * CLEARANCE * tc**3 * (1 - tc) ** 3
-        a_sw = a0 + s * (a1 - a0) + np.stack([np.zeros_like(bump), bump], -1)
-        f_sw = f0 + s[:, 0] * (f1 - f0)
+        r0, dr0, ddr0, f0, df0 = self._pivot_state(strike=False)
+        r1, dr1, ddr1, f1, df1 = self._pivot_state(strike=True)
+        a0 = np.stack([xh + self.lf, np.zeros_like(xh)], -1) + r0
+        a1 = np.stack([xh_next, np.zeros_like(xh)], -1) + r1
+        span = 1 - TOE_OFF
+        w = np.clip((p - TOE_OFF) / span, 0, 1)
+        a_sw = _hermite5(w[:, None], a0, dr0 * span, ddr0 * span**2, a1, dr1 * span, ddr1 * span**2)
+        a_sw[:, 1] += 64 * CLEARANCE * w**3 * (1 - w) ** 3
+        f_sw = _hermite5(w, f0, df0 * span, 0.0, f1, df1 * span, 0.0)
         ankle = np.where(stance[:, None], a_st, a_sw)
         phi = np.where(stance, f_st, f_sw)
         return ankle, phi, stance, p, xh
@@ -329,7 +391,18 @@ class _Gait:
             hs, to = self._reach(e, y)
             return hs - to
 
-        e = brentq(unbalance, -0.1, 0.5)
+        grid = np.linspace(0.0, self.step, 25)  # the heel lands between the hip and a step ahead
+        ok = []
+        for e in grid:
+            try:
+                ok.append((e, unbalance(e)))
+            except ValueError:  # no pelvis height reaches MAX_REACH with this lead
+                continue
+        pairs = [(a, b) for (a, fa), (b, fb) in zip(ok[:-1], ok[1:], strict=True) if fa < 0 <= fb and b - a < grid[2]]
+        if not pairs:
+            raise ModelError(f"synthetic gait: no heel placement balances the leg's reach at heel strike "
+                             f"and toe-off for a {self.step:.2f} m step; change the speed or cadence")
+        e = brentq(unbalance, *pairs[0], xtol=1e-6)
         self.y0 = y_for(e)
         self.e = e
 
@@ -347,6 +420,239 @@ def _leg_ik(l1, l2, hip, ankle):
     b1 = np.arccos(np.clip((l1**2 + dist**2 - l2**2) / (2 * l1 * dist), -1, 1))
     b2 = np.arccos(np.clip((l2**2 + dist**2 - l1**2) / (2 * l2 * dist), -1, 1))
     return gamma + b1, gamma - b2
+
+
+def _refine_contacts(gait, coef, phi, ts, iterations=4):
+    """Adjust each leg's band-limited joint angles so that the stance foot keeps its contact.
+
+    Gauss-Newton on the harmonics of hip, knee and ankle (``coef``, updated in place): the
+    heel (heel strike to heel rise) and the toe tip (foot flat to toe-off) stay at their
+    places on the floor (residuals in units of :data:`CONTACT_TOL`), the angles near their
+    design (units of :data:`ANGLE_TOL`). ``phi`` is the harmonic basis at the times ``ts``.
+    """
+    th = phi @ coef["theta"]
+    hip = np.stack([phi @ coef["x"] + gait.speed * ts, phi @ coef["y"]], -1)
+    offsets = {"heel": np.array([-gait.xa, -gait.ha]), "toe": np.array([gait.lf - gait.xa, -gait.ha])}
+    for s in SIDES:
+        _, _, stance, p, xh = gait.foot(s, ts)
+        names = [f"hip_{s}", f"knee_{s}", f"ankle_{s}"]
+        design = [phi @ coef[nm] for nm in names]
+        targets = [("heel", stance & (p < HEEL_RISE), xh), ("toe", stance & (p >= FOOT_FLAT), xh + gait.lf)]
+        for _ in range(iterations):
+            h, k, an = (phi @ coef[nm] for nm in names)
+            a1 = th + h
+            a2 = a1 + k
+            a3 = a2 + an
+            rows, res = [], []
+            for point, sel, x_target in targets:
+                rr = _rot(a3[sel]) @ offsets[point]
+                pos = (hip[sel] + gait.l1 * np.stack([np.sin(a1[sel]), -np.cos(a1[sel])], -1)
+                       + gait.l2 * np.stack([np.sin(a2[sel]), -np.cos(a2[sel])], -1) + rr)
+                jr = np.stack([-rr[:, 1], rr[:, 0]], -1)
+                d2 = gait.l2 * np.stack([np.cos(a2[sel]), np.sin(a2[sel])], -1) + jr
+                d1 = gait.l1 * np.stack([np.cos(a1[sel]), np.sin(a1[sel])], -1) + d2
+                for axis in (0, 1):
+                    rows.append(np.concatenate([(d[:, axis:axis + 1] * phi[sel]) for d in (d1, d2, jr)], 1))
+                    err = pos[:, axis] - (x_target[sel] if axis == 0 else 0.0)
+                    res.append(err)
+            jac = np.concatenate(rows) / CONTACT_TOL
+            r = np.concatenate(res) / CONTACT_TOL
+            jd = np.kron(np.eye(3), phi) / ANGLE_TOL
+            rd = np.concatenate([phi @ coef[nm] - d for nm, d in zip(names, design, strict=True)]) / ANGLE_TOL
+            step = np.linalg.lstsq(np.concatenate([jac, jd]), -np.concatenate([r, rd]), rcond=None)[0]
+            for j, nm in enumerate(names):
+                coef[nm] = coef[nm] + step[j * phi.shape[1]:(j + 1) * phi.shape[1]]
+
+
+def _kinematics(gait, model, data, t):
+    """q, v, a of ``body7`` at the times ``t``, band-limited to :data:`KINEMATIC_BAND_HZ`.
+
+    The design (pelvis from ``gait.pelvis``, each leg reaching its foot by planar IK) is sampled
+    over one stride, each coordinate (the pelvis's fore-aft position less ``speed * t``) is
+    expanded in stride harmonics, and the harmonics up to the band are summed with their
+    analytic derivatives. The joint angles' nonlinear map to the segments' positions puts
+    harmonics above the band into the whole-body fore-aft momentum, whose rate, acting at the
+    height of the centre of mass, would shake the centre of pressure by centimetres. The pelvis
+    gets the fore-aft translation (harmonics from :data:`KINEMATIC_BAND_HZ` to
+    :data:`SMOOTH_MOMENTUM_HZ`, a fraction of a millimetre) whose ``M x''`` cancels them: the
+    whole body translates rigidly with it, so the total fore-aft force loses exactly those
+    harmonics.
+    Also returns each foot's ``(stance flag, stance phase, heel place)``.
+    """
+    m = 512
+    ts = gait.t_hs0 + np.arange(m) * (gait.period / m)
+    (x, y, th), _, _ = gait.pelvis(ts)
+    hip = np.stack([x, y], -1)
+    design = {"x": x - gait.speed * ts, "y": y, "theta": th}
+    for s in SIDES:
+        ankle, phi = gait.foot(s, ts)[:2]
+        a_t, a_s = _leg_ik(gait.l1, gait.l2, hip, ankle)
+        design.update({f"hip_{s}": a_t - th, f"knee_{s}": a_s - a_t, f"ankle_{s}": phi - a_s})
+    k_max = int(KINEMATIC_BAND_HZ * gait.period)
+    k_all = int(SMOOTH_MOMENTUM_HZ * gait.period)
+    w = 2 * math.pi / gait.period * np.arange(k_all + 1)
+    spectra = {}
+    for name, sig in design.items():
+        c = np.fft.rfft(sig)[: k_all + 1] / m
+        c[1:] *= 2
+        c[k_max + 1:] = 0.0
+        spectra[name] = c  # sig = sum re cos(w t) - im sin(w t)
+
+    def basis(tt, order, k):
+        arg = np.outer(np.asarray(tt, float) - gait.t_hs0, w[: k + 1])
+        cs, sn, wk = np.cos(arg), np.sin(arg), w[: k + 1]
+        rows = [(cs, -sn), (-sn * wk, -cs * wk), (-cs * wk**2, sn * wk**2)][order]
+        return rows
+
+    def pack(c, k):
+        return np.concatenate([c[: k + 1].real, c[1: k + 1].imag])
+
+    def unpack(z, k):
+        c = np.zeros(k_all + 1, complex)
+        c[: k + 1] = z[: k + 1]
+        c[1: k + 1] += 1j * z[k + 1:]
+        return c
+
+    low = {name: pack(c, k_max) for name, c in spectra.items()}
+    phi0 = basis(ts, 0, k_max)
+    _refine_contacts(gait, low, np.concatenate([phi0[0], phi0[1][:, 1:]], axis=1), ts)
+    spectra = {name: unpack(z, k_max) for name, z in low.items()}
+
+    def state(tt):
+        b = [basis(tt, k, k_all) for k in range(3)]
+        series = {name: tuple(bc @ c.real + bs @ c.imag for bc, bs in b) for name, c in spectra.items()}
+        return _assemble(gait, model, series, tt)
+
+    q, v, a = state(ts)
+    fx = np.fft.rfft(_total_wrench(model, data, q, v, a)[:, 0])[: k_all + 1] / m
+    mass = sum(inertia.mass for inertia in model.inertias)
+    spectra["x"][k_max + 1:] = 2 * fx[k_max + 1:] / (mass * w[k_max + 1:] ** 2)  # M x'' = -Fx there
+    q, v, a = state(t)
+    feet = {s: gait.foot(s, t)[2:] for s in SIDES}
+    return q, v, a, feet
+
+
+def _assemble(gait, model, series, t):
+    """Pinocchio ``q``, ``v``, ``a`` from each coordinate's (value, rate, acceleration) series."""
+    n = len(t)
+    q, v, a = np.zeros((n, model.nq)), np.zeros((n, model.nv)), np.zeros((n, model.nv))
+    (x, xd, xdd), (y, yd, ydd), (th, thd, thdd) = series["x"], series["y"], series["theta"]
+    x, xd = x + gait.speed * np.asarray(t, float), xd + gait.speed
+    c, sn = np.cos(th), np.sin(th)
+    q[:, 0], q[:, 1], q[:, 2], q[:, 3] = x, y, c, sn
+    # root velocity in the root frame and its time derivative
+    v[:, 0] = c * xd + sn * yd
+    v[:, 1] = -sn * xd + c * yd
+    v[:, 2] = thd
+    a[:, 0] = c * xdd + sn * ydd + thd * (-sn * xd + c * yd)
+    a[:, 1] = -sn * xdd + c * ydd + thd * (-c * xd - sn * yd)
+    a[:, 2] = thdd
+    for nm in JOINT_ORDER:
+        joint = model.joints[model.getJointId(nm)]
+        q[:, joint.idx_q], v[:, joint.idx_v], a[:, joint.idx_v] = series[nm]
+    return q, v, a
+
+
+def _fit_pelvis(gait, model, data, mass, n=200):
+    """Choose the pelvis path so that the centre of pressure rolls along the feet.
+
+    Least squares over one stride (``n`` samples) in the pelvis's fore-aft harmonics, its
+    vertical harmonics, ``y0`` and ``e`` (the heel's lead on the mean pelvis path at heel
+    strike). Residuals: the CoP shift of :func:`_split` (1 cm), the largest hip-ankle distance
+    minus :data:`MAX_REACH` (0.33 mm), and the change of the vertical harmonics' accelerations
+    from the design (0.01 g, so that the vertical force keeps its shape). Updates ``gait``.
+    """
+    k_h = HARMONICS
+    t = gait.t_hs0 + np.arange(n) * (gait.period / n)
+    weight = mass * GRAVITY
+    w = 2 * math.pi * gait.f
+    psi_ds = 0.5 * (TOE_OFF - 0.5) / 0.5
+    target = weight * (1 + VERTICAL_AMP * w**2 / GRAVITY * np.cos(w * (t - gait.t_hs0) - 2 * math.pi * psi_ds))
+
+    def unpack(z):
+        gait.cx, gait.cy = z[:2 * k_h].reshape(k_h, 2), z[2 * k_h:4 * k_h].reshape(k_h, 2)
+        gait.y0, gait.e = z[-2], z[-1]
+
+    def residuals(z):
+        unpack(z)
+        (px, py, _), _, _ = gait.pelvis(t)
+        hip = np.stack([px, py], -1)
+        reach = max(np.linalg.norm(gait.foot(s, t)[0] - hip, axis=1).max() for s in SIDES) / (gait.l1 + gait.l2)
+        try:
+            q, v, a, feet = _kinematics(gait, model, data, t)
+        except ModelError:
+            return np.full(2 * n + 1, 1e3)
+        total = _total_wrench(model, data, q, v, a)
+        shift = _split(gait, model, q, total, feet)[3]
+        return np.concatenate([shift / 0.01, [(reach - MAX_REACH) / 3.3e-4],
+                               (total[:, 1] - target) / (FY_TOL * weight)])
+
+    z0 = np.concatenate([gait.cx.ravel(), gait.cy.ravel(), [gait.y0, gait.e]])
+    # keep the search among walking gaits: pelvis oscillations of centimetres, its height within
+    # a few centimetres of the design, the heel landing ahead of the pelvis but within a step
+    lo = np.concatenate([np.full(4 * k_h, -PELVIS_SWAY), [gait.y0 - 0.08, 0.0]])
+    hi = np.concatenate([np.full(4 * k_h, PELVIS_SWAY), [gait.y0 + 0.05, gait.step]])
+    sol = least_squares(residuals, np.clip(z0, lo, hi), bounds=(lo, hi), x_scale=0.01, diff_step=1e-4,
+                        max_nfev=200)
+    unpack(sol.x)
+    return sol
+
+
+def _total_wrench(model, data, q, v, a):
+    """Total external wrench ``[Fx, Fy, Mz]`` (world axes, moment about the origin) per frame."""
+    total = np.zeros((q.shape[0], 3))
+    for i in range(q.shape[0]):
+        tr = pin.rnea(model, data, q[i], v[i], a[i])[:3]  # root frame: Fx, Fy, Mz at the root
+        fxw = q[i, 2] * tr[0] - q[i, 3] * tr[1]
+        fyw = q[i, 3] * tr[0] + q[i, 2] * tr[1]
+        total[i] = (fxw, fyw, tr[2] + q[i, 0] * fyw - q[i, 1] * fxw)
+    return total
+
+
+def _split(gait, model, q, total, feet):
+    """Share the total wrench between the feet (module docstring, step 4).
+
+    Returns ``lam``, ``grf``, ``cop`` (z = 0) per foot, the CoP ``shift`` common to both feet
+    (m) and the fore-aft ``rest`` (N) that the CoM-pointing forces leave of the total.
+    """
+    n = q.shape[0]
+    lam, xnom = {}, {}
+    ds = TOE_OFF - 0.5
+    for s in SIDES:
+        _, p, xh = feet[s]
+        up = 0.5 - 0.5 * np.cos(math.pi * np.clip(p / ds, 0.0, 1.0))
+        down = 1 - (0.5 - 0.5 * np.cos(math.pi * np.clip((p - 0.5) / ds, 0.0, 1.0)))
+        lam[s] = np.where(p < ds, up, np.where(p < 0.5, 1.0, np.where(p < TOE_OFF, down, 0.0)))
+        xnom[s] = xh + gait.lf * np.clip(p / TOE_OFF, 0, 1)
+    fy = total[:, 1]
+    shift = (total[:, 2] - sum(lam[s] * fy * xnom[s] for s in SIDES)) / fy
+    # fore-aft: each foot's force points from its CoP towards the whole-body CoM, and the part of
+    # the total that this leaves is shared like the vertical force
+    com = center_of_mass(model, q).position
+    xc = {s: xnom[s] + shift for s in SIDES}
+    toward = {s: lam[s] * fy * (com[:, 0] - xc[s]) / com[:, 1] for s in SIDES}
+    rest = total[:, 0] - sum(toward.values())
+    grf, cop = {}, {}
+    for s in SIDES:
+        grf[s] = np.stack([toward[s] + lam[s] * rest, lam[s] * fy, np.zeros(n)], -1)
+        cop[s] = np.stack([np.where(lam[s] > 0, xc[s], np.nan), np.zeros(n), np.zeros(n)], -1)
+    return lam, grf, cop, shift, rest
+
+
+def _check_cop(gait, cop, feet, speed, cadence):
+    """Raise when the fitted gait puts a centre of pressure off its foot (beyond :data:`COP_MARGIN`)."""
+    for s in SIDES:
+        _, p, xh = feet[s]
+        x = cop[s][:, 0]
+        loaded = np.isfinite(x)
+        off = np.maximum(xh - x, x - (xh + gait.lf))[loaded]
+        if off.size and off.max() > COP_MARGIN:
+            i = np.flatnonzero(loaded)[np.argmax(off)]
+            raise ModelError(
+                f"synthetic gait: at {speed} m/s and {cadence} steps/min the whole-body dynamics put "
+                f"the {s} foot's centre of pressure {100 * off.max():.1f} cm off the foot at "
+                f"{100 * p[i]:.0f} % of its cycle; the generator is tuned near the defaults "
+                f"(1.2 m/s, 100 steps/min)")
 
 
 def _check_inputs(height, mass, speed, cadence, n_cycles, rate, analog_ratio, noise_mm):
@@ -393,7 +699,7 @@ def _marker_table(segs, half):
 
 
 def generate_trial(height: float = 1.80, mass: float = 72.6, sex: str = "male", *,
-                   speed: float = 1.3, cadence: float = 110, n_cycles: int = 3, rate: int = 100,
+                   speed: float = 1.2, cadence: float = 100, n_cycles: int = 3, rate: int = 100,
                    analog_ratio: int = 10, noise_mm: float = 1.0, seed: int = 0) -> SyntheticTrial:
     """Generate a physically consistent synthetic walking trial of a ``body7`` subject.
 
@@ -426,13 +732,14 @@ def generate_trial(height: float = 1.80, mass: float = 72.6, sex: str = "male", 
     InputShapeError
         A parameter outside the accepted range.
     ModelError
-        The gait asks the legs to reach further than they can.
+        The gait asks the legs to reach further than they can, or its dynamics put a centre
+        of pressure off the foot (far from the defaults, e.g. 1.4 m/s at 115 steps/min).
 
     Examples
     --------
     >>> tr = generate_trial(n_cycles=1, noise_mm=0.0)
     >>> tr.q.shape[1], len(tr.joint_names), round(tr.params["step_length"], 3)
-    (10, 6, 0.709)
+    (10, 6, 0.72)
     >>> bool(abs(tr.residual).max() < 1e-6)
     True
     """
@@ -446,98 +753,21 @@ def generate_trial(height: float = 1.80, mass: float = 72.6, sex: str = "male", 
     period = 2.0 / f_step
     t_hs0 = 0.2 * period
     gait = _Gait(segs, half, speed, cadence, t_hs0)
+    _fit_pelvis(gait, model, data, mass)
     n_pts = int(round(n_cycles * period * rate))
     n_fine = n_pts * analog_ratio
     h = 1.0 / fine_rate
-    tg = np.arange(-1, n_fine + 1) * h  # one padding sample each side for differences
-
-    (x, y, th), _, _ = gait.pelvis(tg)
-    feet_pose = {s: gait.foot(s, tg) for s in SIDES}
-    iq_ = {nm: model.joints[model.getJointId(nm)].idx_q for nm in JOINT_ORDER}
-
-    def config(hip):
-        ang = {}
-        for s in SIDES:
-            ankle, phi = feet_pose[s][:2]
-            a_t, a_s = _leg_ik(gait.l1, gait.l2, hip, ankle)
-            ang[f"hip_{s}"], ang[f"knee_{s}"], ang[f"ankle_{s}"] = a_t - th, a_s - a_t, phi - a_s
-        qq = np.zeros((tg.size, model.nq))
-        qq[:, 0], qq[:, 1], qq[:, 2], qq[:, 3] = hip[:, 0], hip[:, 1], np.cos(th), np.sin(th)
-        for nm, g in ang.items():
-            qq[:, iq_[nm]] = g
-        return qq
-
-    # The analytic path is the CoM's (plus a constant offset): iterate the pelvis so that the
-    # whole-body CoM follows it, which removes the limbs' jerks from the total force.
-    target = np.stack([x, y], -1)
-    hip = target.copy()
-    for it in range(COM_ITERATIONS + 1):
-        qg = config(hip)
-        if it == COM_ITERATIONS:
-            break
-        com = np.array([pin.centerOfMass(model, data, qi)[:2] for qi in qg])
-        off = com - hip
-        if it == 0:
-            mean_off = off.mean(axis=0)
-        hip = target + mean_off - off
-        hip[:, 1] = target[:, 1]  # vertical: the pelvis keeps its analytic path (leg reach)
-    feet = {s: feet_pose[s][2:] for s in SIDES}
-    sl = slice(1, -1)
     n = n_fine
-    q = qg[sl].copy()
-    v = np.zeros((n, model.nv))
-    a = np.zeros((n, model.nv))
-    xd, yd = ((qg[2:, k] - qg[:-2, k]) / (2 * h) for k in (0, 1))
-    xdd, ydd = ((qg[2:, k] - 2 * qg[1:-1, k] + qg[:-2, k]) / h**2 for k in (0, 1))
-    _, (_, _, thd), (_, _, thdd) = gait.pelvis(tg[sl])
-    c, sn = q[:, 2], q[:, 3]
-    # root velocity in the root frame and its time derivative
-    v[:, 0] = c * xd + sn * yd
-    v[:, 1] = -sn * xd + c * yd
-    v[:, 2] = thd
-    a[:, 0] = c * xdd + sn * ydd + thd * (-sn * xd + c * yd)
-    a[:, 1] = -sn * xdd + c * ydd + thd * (-c * xd - sn * yd)
-    a[:, 2] = thdd
+    q, v, a, feet = _kinematics(gait, model, data, np.arange(n) * h)
+    total = _total_wrench(model, data, q, v, a)
+    lam, grf, cop, _, _ = _split(gait, model, q, total, feet)
+    _check_cop(gait, cop, feet, speed, cadence)
+    zfoot = {"r": half, "l": -half}
+    for s in SIDES:
+        cop[s][:, 2] = np.where(lam[s] > 0, zfoot[s], np.nan)
     joint_names = [f"{j}_{s}" for s in SIDES for j in JOINTS]
     iq = {nm: model.joints[model.getJointId(nm)].idx_q for nm in joint_names}
     iv = {nm: model.joints[model.getJointId(nm)].idx_v for nm in joint_names}
-    for nm in joint_names:
-        g = qg[:, iq[nm]]
-        v[:, iv[nm]] = (g[2:] - g[:-2]) / (2 * h)
-        a[:, iv[nm]] = (g[2:] - 2 * g[1:-1] + g[:-2]) / h**2
-
-    # total external wrench from the floating base
-    total = np.zeros((n, 3))
-    for i in range(n):
-        tr = pin.rnea(model, data, q[i], v[i], a[i])[:3]  # root frame: Fx, Fy, Mz at the root
-        fxw = q[i, 2] * tr[0] - q[i, 3] * tr[1]
-        fyw = q[i, 3] * tr[0] + q[i, 2] * tr[1]
-        total[i] = (fxw, fyw, tr[2] + q[i, 0] * fyw - q[i, 1] * fxw)  # moment about the origin
-
-    # split between the feet
-    lam = {}
-    ds = TOE_OFF - 0.5
-    for s in SIDES:
-        stance, p, _ = feet[s]
-        p = p[sl]
-        up = _s5(p / ds)[0]
-        down = 1 - _s5((p - 0.5) / ds)[0]
-        lam[s] = np.where(p < ds, up, np.where(p < 0.5, 1.0, np.where(p < TOE_OFF, down, 0.0)))
-    xnom = {s: feet[s][2][sl] + gait.lf * np.clip(feet[s][1][sl] / TOE_OFF, 0, 1) for s in SIDES}
-    fy = total[:, 1]
-    shift = (total[:, 2] - sum(lam[s] * fy * xnom[s] for s in SIDES)) / fy
-    zfoot = {"r": half, "l": -half}
-    grf, cop = {}, {}
-    # fore-aft split: each foot's force points from its CoP towards the whole-body CoM, and the
-    # part of the total that this leaves is shared like the vertical force
-    com = center_of_mass(model, q).position
-    xc = {s: xnom[s] + shift for s in SIDES}
-    toward = {s: lam[s] * fy * (com[:, 0] - xc[s]) / com[:, 1] for s in SIDES}
-    rest = total[:, 0] - sum(toward.values())
-    for s in SIDES:
-        fx = toward[s] + lam[s] * rest
-        grf[s] = np.stack([fx, lam[s] * total[:, 1], np.zeros(n)], -1)
-        cop[s] = np.stack([np.where(lam[s] > 0, xc[s], np.nan), np.zeros(n), np.full(n, zfoot[s])], -1)
 
     # ground truth with the GRFs applied
     foot_joint = {s: model.getJointId(f"ankle_{s}") for s in SIDES}
@@ -596,7 +826,7 @@ def generate_trial(height: float = 1.80, mass: float = 72.6, sex: str = "male", 
                 n_cycles=int(n_cycles), rate=int(rate), analog_ratio=int(analog_ratio),
                 noise_mm=noise_mm, seed=seed, period=period, step_length=gait.step,
                 stance_fraction=TOE_OFF, pelvis_y0=gait.y0, heel_ahead=gait.e,
-                fore_aft_amplitude=gait.ax, vertical_amplitude=VERTICAL_AMP,
+                pelvis_x_harmonics=gait.cx.tolist(), pelvis_y_harmonics=gait.cy.tolist(),
                 foot_length=gait.lf, hip_half_width=half, gravity=GRAVITY)
     pick = {s: grf[s][idx] for s in SIDES}
     return SyntheticTrial(

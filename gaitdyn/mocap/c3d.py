@@ -37,7 +37,7 @@ import numpy as np
 
 from gaitdyn.errors import FileFormatError
 from gaitdyn.mocap.filters import resample_to_points
-from gaitdyn.mocap.trial import Event, ForcePlate, Trial
+from gaitdyn.mocap.trial import Event, ForcePlate, Trial, centre_of_pressure
 
 __all__ = ["read_c3d", "unique_labels", "LENGTH_UNITS"]
 
@@ -181,13 +181,8 @@ def _plate(pl, k, params, analog_units, markers_mean, ratio, n_frames, threshold
     loaded = np.abs(fn) > threshold
     if loaded.any() and np.mean(fn[loaded]) < 0:  # ezc3d gave the force on the plate
         force, moment, fn = -force, -moment, -fn
-    with np.errstate(divide="ignore", invalid="ignore"):
-        rel = np.cross(n, moment) / fn[:, None]
-    cop = centre + rel
-    free = np.outer(np.einsum("ij,j->i", moment - np.cross(rel, force), n), n)
+    cop, free = centre_of_pressure(force, moment, centre, n, threshold)
     moment = moment + np.cross(centre, force)  # about the lab origin
-    cop[~loaded] = np.nan
-    free[~loaded] = np.nan
     origin = np.asarray(pl["origin"], float) * lscale
     return ForcePlate(force, moment, free, cop, corners, origin, ptype, threshold)
 

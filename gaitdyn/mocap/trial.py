@@ -35,6 +35,50 @@ class Event(NamedTuple):
     time: float
 
 
+def centre_of_pressure(force, moment, point, normal, threshold):
+    """Centre of pressure and free moment of a plate's wrench.
+
+    Parameters
+    ----------
+    force : ndarray, shape (N, 3)
+        Ground reaction force (N).
+    moment : ndarray, shape (N, 3)
+        Its moment about ``point`` (N·m).
+    point : array_like, shape (3,)
+        A point of the plate's top surface (m), e.g. its centre.
+    normal : array_like, shape (3,)
+        Unit normal of the surface, pointing to the side the subject pushes from (a loaded
+        plate has ``force @ normal > 0``).
+    threshold : float
+        Normal force (N) at or below which the plate counts as unloaded (a negative normal
+        force, e.g. a filter's undershoot, is unloaded too).
+
+    Returns
+    -------
+    cop : ndarray, shape (N, 3)
+        Where the line of action meets the surface (m); NaN where unloaded.
+    free : ndarray, shape (N, 3)
+        Free moment about the CoP, along ``normal`` (N·m); NaN where unloaded.
+
+    Examples
+    --------
+    >>> f, m = np.array([[0.0, 0.0, 700.0]]), np.array([[70.0, -35.0, 2.0]])
+    >>> cop, free = centre_of_pressure(f, m, np.zeros(3), np.array([0.0, 0.0, 1.0]), 20.0)
+    >>> cop.round(3).tolist(), free.round(3).tolist()
+    ([[0.05, 0.1, 0.0]], [[0.0, 0.0, 2.0]])
+    """
+    normal = np.asarray(normal, float)
+    fn = force @ normal
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = np.cross(normal, moment) / fn[:, None]
+    cop = np.asarray(point, float) + rel
+    free = np.outer(np.einsum("ij,j->i", moment - np.cross(rel, force), normal), normal)
+    unloaded = ~(fn > threshold)
+    cop[unloaded] = np.nan
+    free[unloaded] = np.nan
+    return cop, free
+
+
 @dataclass
 class ForcePlate:
     """One force platform, resampled to the point (marker) rate.

@@ -9,8 +9,9 @@ Steps (each a library call of :mod:`gaitdyn.mocap` or :mod:`gaitdyn.dynamics`):
    (each foot carries half the body weight's impulse over a stride);
 3. landmarks from the marker set, marker gaps filled up to ``max_gap`` (a longer gap is an error
    naming the markers and frames), a zero-lag Butterworth low-pass on markers and on the plates'
-   force, moment and centre of pressure at the same cutoff (default 6 Hz: the same cutoff for
-   forces as for markers avoids impact artefacts in the moments);
+   wrench (force and moment about the plate centre, from which the centre of pressure and free
+   moment are then found) at the same cutoff (default 6 Hz: the same cutoff for forces as for
+   markers avoids impact artefacts in the moments);
 4. a subject model: the anthropometric table scaled to the markers' segment lengths
    (:func:`gaitdyn.moments.planar.scale_to_landmarks`);
 5. absolute segment angles -> q, v, a (central differences);
@@ -44,7 +45,7 @@ from gaitdyn.mocap.events import gait_cycles, plate_events, zeni_events
 from gaitdyn.mocap.frames import apply_rotation, lab_to_isb
 from gaitdyn.mocap.kinematics import angle_from_vertical, joint_angles, segment_angles
 from gaitdyn.mocap.opensim import grf_from_table, read_sto
-from gaitdyn.mocap.trial import Event, Trial
+from gaitdyn.mocap.trial import Event, Trial, centre_of_pressure
 from gaitdyn.models import body7, leg3, load
 from gaitdyn.moments.contacts import FootLoads, assign_plates
 from gaitdyn.moments.outputs import OPENSIM_COORDINATES
@@ -107,16 +108,21 @@ class MomentsResult:
 
 
 def _filter_plate(plate, rate, cutoff):
-    """Low-pass a plate's force and moments; the CoP is filtered over the loaded runs only."""
+    """Low-pass a plate's wrench (force and moment about a fixed point), then find its CoP.
+
+    The wrench is linear in the loads, so its low-pass is the low-pass of what the foot did;
+    filtering the centre of pressure instead (a ratio of moment to force) would distort it
+    where the force rises from and falls to zero.
+    """
     if cutoff is None:
         return plate
     force = filters.butter(plate.force, rate, cutoff=cutoff)
-    free = filters.butter(np.nan_to_num(plate.free_moment), rate, cutoff=cutoff)
-    loaded = np.isfinite(plate.cop).all(axis=1)
-    cop = np.where(loaded[:, None], plate.cop, np.nan)
-    if loaded.sum() > 12:
-        cop = filters.butter(cop, rate, cutoff=cutoff, nan_policy="omit")
-    return dataclasses.replace(plate, force=force, free_moment=free, cop=cop)
+    moment = filters.butter(plate.moment, rate, cutoff=cutoff)
+    centre, normal = plate.centre, plate.normal
+    if not np.isfinite(centre).all():  # no corners (an OpenSim file): the floor through the CoP
+        centre = np.nanmean(plate.cop, axis=0) if np.isfinite(plate.cop).any() else np.zeros(3)
+    cop, free = centre_of_pressure(force, moment - np.cross(centre, force), centre, normal, plate.cop_threshold)
+    return dataclasses.replace(plate, force=force, moment=moment, free_moment=free, cop=cop)
 
 
 def _mass_from_plates(loads: dict[str, FootLoads], time, events) -> float | None:
