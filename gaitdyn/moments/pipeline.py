@@ -112,7 +112,9 @@ def _filter_plate(plate, rate, cutoff):
 
     The wrench is linear in the loads, so its low-pass is the low-pass of what the foot did;
     filtering the centre of pressure instead (a ratio of moment to force) would distort it
-    where the force rises from and falls to zero.
+    where the force rises from and falls to zero. The plate counts as loaded where it was before
+    filtering and its filtered normal force is still above the threshold, so contacts never
+    start earlier than the plate's own events.
     """
     if cutoff is None:
         return plate
@@ -122,6 +124,8 @@ def _filter_plate(plate, rate, cutoff):
     if not np.isfinite(centre).all():  # no corners (an OpenSim file): the floor through the CoP
         centre = np.nanmean(plate.cop, axis=0) if np.isfinite(plate.cop).any() else np.zeros(3)
     cop, free = centre_of_pressure(force, moment - np.cross(centre, force), centre, normal, plate.cop_threshold)
+    unloaded = ~np.isfinite(plate.cop).all(axis=1)  # before filtering: what the filter smeared stays off
+    cop[unloaded], free[unloaded] = np.nan, np.nan
     return dataclasses.replace(plate, force=force, moment=moment, free_moment=free, cop=cop)
 
 
