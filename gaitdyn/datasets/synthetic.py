@@ -104,12 +104,13 @@ HEEL_STRIKE_RATE = 1.0
 VERTICAL_AMP, FORE_AFT_BW = 0.022, 0.08
 #: Phase of the fore-aft oscillation (step cycles after heel strike).
 PHASE_X = 0.01
-#: Hip-ankle distance at heel strike and toe-off, as a fraction of thigh + shank.
+#: Largest hip-ankle distance over the stride (terminal swing), as a fraction of thigh + shank.
 MAX_REACH = 0.985
 #: Step-frequency harmonics of the pelvis path.
 HARMONICS = 3
 #: Bound on each pelvis harmonic coefficient in the fit, m.
 PELVIS_SWAY = 0.05
+#: Tolerance of the fit's total vertical force on its target, body weights.
 FY_TOL = 0.02
 #: Band of the kinematics (Hz): the stride harmonics below it are kept.
 KINEMATIC_BAND_HZ = 5.5
@@ -398,7 +399,9 @@ class _Gait:
                 ok.append((e, unbalance(e)))
             except ValueError:  # no pelvis height reaches MAX_REACH with this lead
                 continue
-        pairs = [(a, b) for (a, fa), (b, fb) in zip(ok[:-1], ok[1:], strict=True) if fa < 0 <= fb and b - a < grid[2]]
+        spacing = grid[1] - grid[0]
+        pairs = [(a, b) for (a, fa), (b, fb) in zip(ok[:-1], ok[1:], strict=True)
+                 if fa < 0 <= fb and b - a < 1.5 * spacing]  # a sign change between grid neighbours
         if not pairs:
             raise ModelError(f"synthetic gait: no heel placement balances the leg's reach at heel strike "
                              f"and toe-off for a {self.step:.2f} m step; change the speed or cadence")
@@ -429,14 +432,17 @@ def _refine_contacts(gait, coef, phi, ts, iterations=4):
     heel (heel strike to heel rise) and the toe tip (foot flat to toe-off) stay at their
     places on the floor (residuals in units of :data:`CONTACT_TOL`), the angles near their
     design (units of :data:`ANGLE_TOL`). ``phi`` is the harmonic basis at the times ``ts``.
+    Each step solves the normal equations: the angle terms' Gram matrix is the same every time.
     """
+    gram = phi.T @ phi / ANGLE_TOL**2
+    reg = np.kron(np.eye(3), gram)
     th = phi @ coef["theta"]
     hip = np.stack([phi @ coef["x"] + gait.speed * ts, phi @ coef["y"]], -1)
     offsets = {"heel": np.array([-gait.xa, -gait.ha]), "toe": np.array([gait.lf - gait.xa, -gait.ha])}
     for s in SIDES:
         _, _, stance, p, xh = gait.foot(s, ts)
         names = [f"hip_{s}", f"knee_{s}", f"ankle_{s}"]
-        design = [phi @ coef[nm] for nm in names]
+        design = [coef[nm].copy() for nm in names]
         targets = [("heel", stance & (p < HEEL_RISE), xh), ("toe", stance & (p >= FOOT_FLAT), xh + gait.lf)]
         for _ in range(iterations):
             h, k, an = (phi @ coef[nm] for nm in names)
@@ -457,9 +463,8 @@ def _refine_contacts(gait, coef, phi, ts, iterations=4):
                     res.append(err)
             jac = np.concatenate(rows) / CONTACT_TOL
             r = np.concatenate(res) / CONTACT_TOL
-            jd = np.kron(np.eye(3), phi) / ANGLE_TOL
-            rd = np.concatenate([phi @ coef[nm] - d for nm, d in zip(names, design, strict=True)]) / ANGLE_TOL
-            step = np.linalg.lstsq(np.concatenate([jac, jd]), -np.concatenate([r, rd]), rcond=None)[0]
+            drift = np.concatenate([coef[nm] - d for nm, d in zip(names, design, strict=True)])
+            step = np.linalg.solve(jac.T @ jac + reg, -(jac.T @ r + reg @ drift))
             for j, nm in enumerate(names):
                 coef[nm] = coef[nm] + step[j * phi.shape[1]:(j + 1) * phi.shape[1]]
 
@@ -491,32 +496,26 @@ def _kinematics(gait, model, data, t):
     k_max = int(KINEMATIC_BAND_HZ * gait.period)
     k_all = int(SMOOTH_MOMENTUM_HZ * gait.period)
     w = 2 * math.pi / gait.period * np.arange(k_all + 1)
-    spectra = {}
+    low = {}  # harmonics 0..k_max: [re_0..re_k, im_1..im_k], sig = sum re cos(w t) - im sin(w t)
     for name, sig in design.items():
-        c = np.fft.rfft(sig)[: k_all + 1] / m
+        c = np.fft.rfft(sig)[: k_max + 1] / m
         c[1:] *= 2
-        c[k_max + 1:] = 0.0
-        spectra[name] = c  # sig = sum re cos(w t) - im sin(w t)
+        low[name] = np.concatenate([c.real, c.imag[1:]])
 
     def basis(tt, order, k):
+        """(cos, sin) parts of the order-th time derivative of harmonics 0..k at ``tt``."""
         arg = np.outer(np.asarray(tt, float) - gait.t_hs0, w[: k + 1])
         cs, sn, wk = np.cos(arg), np.sin(arg), w[: k + 1]
-        rows = [(cs, -sn), (-sn * wk, -cs * wk), (-cs * wk**2, sn * wk**2)][order]
-        return rows
+        return [(cs, -sn), (-sn * wk, -cs * wk), (-cs * wk**2, sn * wk**2)][order]
 
-    def pack(c, k):
-        return np.concatenate([c[: k + 1].real, c[1: k + 1].imag])
-
-    def unpack(z, k):
+    cs0, sn0 = basis(ts, 0, k_max)
+    _refine_contacts(gait, low, np.concatenate([cs0, sn0[:, 1:]], axis=1), ts)
+    spectra = {}
+    for name, z in low.items():
         c = np.zeros(k_all + 1, complex)
-        c[: k + 1] = z[: k + 1]
-        c[1: k + 1] += 1j * z[k + 1:]
-        return c
-
-    low = {name: pack(c, k_max) for name, c in spectra.items()}
-    phi0 = basis(ts, 0, k_max)
-    _refine_contacts(gait, low, np.concatenate([phi0[0], phi0[1][:, 1:]], axis=1), ts)
-    spectra = {name: unpack(z, k_max) for name, z in low.items()}
+        c[: k_max + 1] = z[: k_max + 1]
+        c[1: k_max + 1] += 1j * z[k_max + 1:]
+        spectra[name] = c
 
     def state(tt):
         b = [basis(tt, k, k_all) for k in range(3)]
@@ -559,8 +558,9 @@ def _fit_pelvis(gait, model, data, mass, n=200):
     Least squares over one stride (``n`` samples) in the pelvis's fore-aft harmonics, its
     vertical harmonics, ``y0`` and ``e`` (the heel's lead on the mean pelvis path at heel
     strike). Residuals: the CoP shift of :func:`_split` (1 cm), the largest hip-ankle distance
-    minus :data:`MAX_REACH` (0.33 mm), and the change of the vertical harmonics' accelerations
-    from the design (0.01 g, so that the vertical force keeps its shape). Updates ``gait``.
+    over thigh + shank minus :data:`MAX_REACH` (3.3e-4), and the total vertical force minus
+    its step-frequency target (:data:`FY_TOL` body weights, so that it keeps its two-hump
+    shape). Bounded (module docstring, step 1). Updates ``gait``.
     """
     k_h = HARMONICS
     t = gait.t_hs0 + np.arange(n) * (gait.period / n)
