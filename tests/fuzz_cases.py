@@ -155,12 +155,13 @@ def opensim_cases(name: str, text: str, *, seed: int = 0, cells: int = 8) -> lis
         out.append((f"{name}:drop:{col}", _join(header, [columns[i] for i in keep],
                                                   [[r[i] for i in keep] for r in rows])))
     for value in ("1e300", "nan", "inf", "-inf", "abc", ""):
-        for k in range(cells):
+        for _ in range(cells):
             r2 = [list(r) for r in rows]
             i, j = rng.randrange(len(rows)), rng.randrange(len(columns))
             r2[i][j] = value
             out.append((f"{name}:cell[{i},{columns[j]}]={value!r}", _join(header, columns, r2)))
-    out.append((f"{name}:time-reversed", _join(header, columns, [[r[0]] + q[1:] for r, q in zip(rows, rows[::-1])])))
+    reversed_time = [[r[0]] + q[1:] for r, q in zip(rows, rows[::-1], strict=True)]
+    out.append((f"{name}:time-reversed", _join(header, columns, reversed_time)))
     r2 = [list(r) for r in rows]
     for r in r2[len(r2) // 2:]:
         r[0] = r2[len(r2) // 2][0]

@@ -23,7 +23,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import shared_path
 from fuzz_cases import c3d_cases, opensim_cases, urdf_cases
 
@@ -65,7 +64,7 @@ def _sane(out: Path) -> str | None:
 
 def _judge(cases, results) -> tuple[collections.Counter, list[str]]:
     counts, bad = collections.Counter(), []
-    for case, res in zip(cases, results):
+    for case, res in zip(cases, results, strict=True):
         cwd = Path(case["cwd"])
         err = (cwd / "stderr").read_text(errors="replace").strip().splitlines() if (cwd / "stderr").exists() else []
         if res["status"] != "exit":
@@ -155,7 +154,8 @@ def test_fuzz_urdf(tmp_path, opensim_inputs):
     for case_id, text in urdf_cases(opensim_inputs["model.urdf"]):
         _opensim_case(tmp_path, cases, f"urdf:{case_id}", {**opensim_inputs, "model.urdf": text})
     for case_id, urdf in (("missing", "absent.urdf"), ("folder", "."), ("empty-argument", "")):
-        _opensim_case(tmp_path, cases, f"urdf:{case_id}", {k: v for k, v in opensim_inputs.items() if k != "model.urdf"})
+        others = {k: v for k, v in opensim_inputs.items() if k != "model.urdf"}
+        _opensim_case(tmp_path, cases, f"urdf:{case_id}", others)
         cases[-1]["argv"][cases[-1]["argv"].index("model.urdf")] = urdf
     assert len(cases) >= 40
     results = _run(cases, tmp_path)
