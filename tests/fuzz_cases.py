@@ -160,7 +160,7 @@ def opensim_cases(name: str, text: str, *, seed: int = 0, cells: int = 8) -> lis
             i, j = rng.randrange(len(rows)), rng.randrange(len(columns))
             r2[i][j] = value
             out.append((f"{name}:cell[{i},{columns[j]}]={value!r}", _join(header, columns, r2)))
-    reversed_time = [[r[0]] + q[1:] for r, q in zip(rows, rows[::-1], strict=True)]
+    reversed_time = [[q[0]] + r[1:] for r, q in zip(rows, rows[::-1], strict=True)]
     out.append((f"{name}:time-reversed", _join(header, columns, reversed_time)))
     r2 = [list(r) for r in rows]
     for r in r2[len(r2) // 2:]:
