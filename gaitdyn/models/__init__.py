@@ -9,7 +9,7 @@ The URDF is the single source of truth of a model's geometry and inertia.
 (10, 9)
 """
 
-from gaitdyn.models.loading import LoadedModel, load, load_yourdfpy
+from gaitdyn.models.loading import LoadedModel, load, load_yourdfpy, read_urdf
 from gaitdyn.models.subject import JOINT_LIMITS, body5, body7, leg3
 from gaitdyn.models.walkers import CompassParams, KneedParams, compass, compass_floating, kneed, kneed_floating
 
@@ -31,4 +31,5 @@ __all__ = [
     "leg3",
     "load",
     "load_yourdfpy",
+    "read_urdf",
 ]

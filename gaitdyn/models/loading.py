@@ -11,6 +11,7 @@ import pinocchio as pin
 
 from gaitdyn.errors import ModelError
 from gaitdyn.models.safe_xml import check_urdf_text
+from gaitdyn.models.urdf_check import check_urdf_model
 
 
 class LoadedModel(NamedTuple):
@@ -21,14 +22,43 @@ class LoadedModel(NamedTuple):
     visual_model: pin.GeometryModel
 
 
-def _urdf_text(urdf: str | os.PathLike) -> str:
-    text = str(urdf)
-    if text.lstrip().startswith("<"):
-        return text
-    path = Path(urdf)
+def read_urdf(path: str | os.PathLike) -> str:
+    """The text of a URDF file, read as a path and never reinterpreted.
+
+    A byte-order mark is dropped; a missing file, a folder, bytes that are not UTF-8 or content
+    that is not XML raise :class:`~gaitdyn.errors.ModelError` naming the file.
+
+    Examples
+    --------
+    >>> read_urdf("")
+    Traceback (most recent call last):
+    ...
+    gaitdyn.errors.ModelError: no URDF file given (the path is empty)
+    """
+    if not str(path).strip():
+        raise ModelError("no URDF file given (the path is empty)")
+    path = Path(path)
+    if path.is_dir():
+        raise ModelError(f"URDF {path} is a folder, not a file")
     if not path.is_file():
         raise ModelError(f"URDF file {path} does not exist")
-    return path.read_text()
+    try:
+        text = path.read_bytes().decode("utf-8").lstrip("\ufeff")
+    except UnicodeDecodeError as exc:
+        raise ModelError(f"URDF file {path} is not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise ModelError(f"URDF file {path} cannot be read: {exc.strerror}") from None
+    if not text.lstrip().startswith("<"):
+        raise ModelError(f"URDF file {path} does not hold XML (it starts with {text.strip()[:20]!r})")
+    return text
+
+
+def _urdf_text(urdf: str | os.PathLike) -> str:
+    """URDF text from text (a str starting with ``<``) or a path; checked for safety and physics."""
+    text = urdf if isinstance(urdf, str) and urdf.lstrip("\ufeff").lstrip().startswith("<") else read_urdf(urdf)
+    text = check_urdf_text(text.lstrip("\ufeff"))
+    check_urdf_model(text)
+    return text
 
 
 def load(urdf: str | os.PathLike, *, gravity=(0.0, -9.80665, 0.0)) -> LoadedModel:
@@ -53,7 +83,7 @@ def load(urdf: str | os.PathLike, *, gravity=(0.0, -9.80665, 0.0)) -> LoadedMode
     >>> model.nq, len(visual.geometryObjects)
     (2, 3)
     """
-    text = check_urdf_text(_urdf_text(urdf))
+    text = _urdf_text(urdf)
     try:
         model = pin.buildModelFromXML(text)
         visual = pin.buildGeomFromUrdfString(model, text, pin.GeometryType.VISUAL)
@@ -74,7 +104,7 @@ def load_yourdfpy(urdf: str | os.PathLike):
     """
     import yourdfpy
 
-    text = check_urdf_text(_urdf_text(urdf))
+    text = _urdf_text(urdf)
     with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as fh:
         fh.write(text)
     try:

@@ -46,7 +46,7 @@ from gaitdyn.mocap.frames import apply_rotation, lab_to_isb
 from gaitdyn.mocap.kinematics import angle_from_vertical, joint_angles, segment_angles
 from gaitdyn.mocap.opensim import grf_from_table, read_sto
 from gaitdyn.mocap.trial import Event, Trial, centre_of_pressure
-from gaitdyn.models import body7, leg3, load
+from gaitdyn.models import body7, leg3, load, read_urdf
 from gaitdyn.moments.contacts import FootLoads, assign_plates
 from gaitdyn.moments.outputs import OPENSIM_COORDINATES
 from gaitdyn.moments.planar import SIDES, model_segment_angles, scale_to_landmarks
@@ -392,7 +392,7 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     if not (lo <= mass <= hi):
         raise SubjectParameterError(f"mass must be between {lo:g} and {hi:g} kg, got {mass!r}")
     ik_t, grf_t = read_sto(ik), read_sto(grf)
-    text = urdf if str(urdf).lstrip().startswith("<") else open(urdf).read()
+    text = urdf if isinstance(urdf, str) and urdf.lstrip().startswith("<") else read_urdf(urdf)
     pm = load(text, gravity=GRAVITY).model
     rate = (len(ik_t.time) - 1) / (ik_t.time[-1] - ik_t.time[0])
     vals = ik_t.angles_in_radians()
