@@ -32,14 +32,18 @@ gaitdyn.errors.FileFormatError: <bytes>: not a C3D file (byte 2 of the header is
 
 from __future__ import annotations
 
+import math
 import os
 import struct
 from pathlib import Path
 from typing import NamedTuple
 
+import numpy as np
+
 from gaitdyn.errors import FileFormatError
 
-__all__ = ["Record", "check_c3d", "check_c3d_bytes", "iter_records", "parameter_section"]
+__all__ = ["Record", "check_c3d", "check_c3d_bytes", "check_parameters", "check_plate_geometry", "iter_records",
+           "parameter_section"]
 
 BLOCK = 512
 #: C3D data types: code -> bytes per element.
@@ -185,3 +189,122 @@ def iter_records(section: bytes, endian: str, name: str = "<bytes>", base: int =
             raise FileFormatError(f"{where} ({label}): its link to the next record ({offset} bytes) leaves the "
                                   "parameter section")
         pos = nxt
+
+
+#: Physical ranges of the values :func:`check_parameters` checks.
+MAX_POINT_RATE = 1e5  # Hz
+MAX_ANALOG_RATE = 1e6  # Hz
+MAX_PLATE_SIDE = 5.0  # m
+MIN_PLATE_SIDE = 0.05  # m
+MAX_PLATE_ORIGIN = 0.5  # m, transducer to surface centre
+PLATE_TYPES = (1, 2, 3, 4)
+
+
+def _values(params, group, name):
+    try:
+        return np.asarray(params[group][name]["value"])
+    except (KeyError, TypeError):
+        return None
+
+
+def _finite(params, group, name, where, *, nonzero=False):
+    v = _values(params, group, name)
+    if v is None or v.size == 0 or v.dtype.kind not in "iuf":
+        return v
+    v = v.astype(float)
+    if not np.isfinite(v).all():
+        raise FileFormatError(f"{where}: {group}:{name} holds a non-finite value; re-export the file")
+    if nonzero and (v == 0).any():
+        raise FileFormatError(f"{where}: {group}:{name} holds a zero; re-export the file")
+    return v
+
+
+def check_parameters(params: dict, header: dict, where: str, length_scale: float) -> None:
+    """Refuse C3D parameters whose values no recording could have.
+
+    Parameters
+    ----------
+    params, header : dict
+        ezc3d's ``c["parameters"]`` and ``c["header"]``.
+    where : str
+        The file, for the messages.
+    length_scale : float
+        Metres per POINT:UNITS (plate geometry is in those units).
+
+    Raises
+    ------
+    FileFormatError
+        A rate that is not finite and positive (or an analog rate not a whole multiple of the point
+        rate), a non-finite or zero scale, a non-finite offset, non-finite plate geometry or
+        calibration (see also :func:`check_plate_geometry`), a plate type other than 1-4, a
+        plate channel that does not exist, non-finite event times.
+    """
+    rate = float(header["points"]["frame_rate"])
+    if not (math.isfinite(rate) and 0 < rate <= MAX_POINT_RATE):
+        raise FileFormatError(f"{where}: the point rate {rate:g} Hz (POINT:RATE) is not a sampling rate")
+    n_analog = int(header["analogs"]["size"])
+    if n_analog:
+        arate = float(header["analogs"]["frame_rate"])
+        if not (math.isfinite(arate) and 0 < arate <= MAX_ANALOG_RATE):
+            raise FileFormatError(f"{where}: the analog rate {arate:g} Hz (ANALOG:RATE) is not a sampling rate")
+        ratio = arate / rate
+        if ratio < 1 - 1e-6 or abs(ratio - round(ratio)) > 1e-6:
+            raise FileFormatError(f"{where}: the analog rate {arate:g} Hz is not a whole multiple of the point rate "
+                                  f"{rate:g} Hz (ANALOG:RATE, POINT:RATE)")
+    _finite(params, "POINT", "SCALE", where, nonzero=True)
+    for name in ("SCALE", "OFFSET"):
+        _finite(params, "ANALOG", name, where)
+    _finite(params, "ANALOG", "GEN_SCALE", where, nonzero=True)
+    _finite(params, "EVENT", "TIMES", where)
+    _check_plates(params, where, length_scale, n_analog)
+
+
+def _check_plates(params, where, length_scale, n_analog) -> None:
+    types = _values(params, "FORCE_PLATFORM", "TYPE")
+    if types is None or types.size == 0:
+        return
+    used = _values(params, "FORCE_PLATFORM", "USED")
+    n = int(np.ravel(used)[0]) if used is not None and used.size else types.size
+    for k, t in enumerate(np.ravel(types)[:n]):
+        if int(t) not in PLATE_TYPES:
+            raise FileFormatError(f"{where}: plate {k + 1} is of type {int(t)}; gaitdyn reads types 1-4 "
+                                  "(FORCE_PLATFORM:TYPE)")
+    channels = _values(params, "FORCE_PLATFORM", "CHANNEL")
+    if channels is not None and channels.size and n_analog:
+        ch = channels.reshape(channels.shape[0], -1)[:, :n] if channels.ndim > 1 else channels.reshape(-1, 1)
+        bad = np.argwhere((ch < 1) | (ch > n_analog))
+        if bad.size:
+            j, k = bad[0]
+            raise FileFormatError(f"{where}: plate {k + 1} reads analog channel {int(ch[j, k])}, but the file has "
+                                  f"{n_analog} (FORCE_PLATFORM:CHANNEL)")
+    for name in ("CORNERS", "ORIGIN", "CAL_MATRIX"):
+        _finite(params, "FORCE_PLATFORM", name, where)
+
+
+def check_plate_geometry(corners, origin, k: int, where: str, *, plate_type: int = 2) -> None:
+    """Refuse a loaded plate whose geometry no force plate has.
+
+    Parameters
+    ----------
+    corners : array, shape (4, 3)
+        The plate's corners, m.
+    origin : array, shape (3,)
+        The transducer origin relative to the surface centre, m (not used for Type 1 plates,
+        whose channels give the centre of pressure directly).
+    k : int
+        The plate's 0-based index, for the message.
+    where : str
+        The file.
+
+    Some files carry garbage geometry for plates that record nothing (one of the ezc3d test files
+    does), so call this for the plates that are loaded.
+    """
+    c = np.asarray(corners, float)
+    sides = np.linalg.norm(c - np.roll(c, -1, axis=0), axis=1)
+    if not (np.isfinite(sides).all() and MIN_PLATE_SIDE <= sides.min() and sides.max() <= MAX_PLATE_SIDE):
+        raise FileFormatError(f"{where}: plate {k + 1}'s corners give sides of {np.nanmin(sides):.3g} to "
+                              f"{np.nanmax(sides):.3g} m, not a force plate (FORCE_PLATFORM:CORNERS)")
+    far = float(np.linalg.norm(origin))
+    if plate_type != 1 and not far <= MAX_PLATE_ORIGIN:
+        raise FileFormatError(f"{where}: plate {k + 1}'s transducer origin lies {far:.3g} m from its "
+                              f"surface centre (more than {MAX_PLATE_ORIGIN} m: FORCE_PLATFORM:ORIGIN)")
