@@ -265,7 +265,7 @@ def test_bad_input():
 
 
 def test_derivatives_analytic():
-    from gaitdyn.dynamics import differentiate
+    from gaitdyn.processing import differentiate
 
     t = np.linspace(0.0, 2.0, 2001)
     x = np.column_stack([np.sin(3 * t), t**2])

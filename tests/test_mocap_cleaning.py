@@ -5,9 +5,9 @@ import pytest
 from conftest import shared_path
 
 from gaitdyn.errors import GapTooLongError, InputShapeError
-from gaitdyn.mocap.filters import butter, butter_gain, derivative, resample, resample_to_points
 from gaitdyn.mocap.gaps import fill_gaps, fill_trial_gaps, find_gaps, trim_to_valid
 from gaitdyn.mocap.trial import Trial
+from gaitdyn.processing.filters import butter, butter_gain, derivative, resample, resample_to_points
 
 
 def test_butter_keeps_low_kills_high_with_analytic_gains():

@@ -8,7 +8,6 @@ from conftest import shared_path
 
 from gaitdyn.errors import InputShapeError, MissingMarkerError, NoGaitCycleError
 from gaitdyn.mocap.events import cycles_mean_sd, gait_cycles, plate_events, zeni_events
-from gaitdyn.mocap.filters import butter
 from gaitdyn.mocap.frames import lab_to_isb, parse_mapping
 from gaitdyn.mocap.kinematics import (
     clinical_from_pinocchio,
@@ -19,6 +18,7 @@ from gaitdyn.mocap.kinematics import (
 )
 from gaitdyn.mocap.markersets import detect_markerset, hip_joint_centre, landmarks
 from gaitdyn.mocap.trial import Trial
+from gaitdyn.processing.filters import butter
 
 VICON = "c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d"
 

@@ -4,7 +4,6 @@
   accelerations (:func:`inverse_dynamics`, :func:`clinical_moments`);
 - :mod:`~gaitdyn.dynamics.contacts`: ground reactions as :class:`ContactLoad`;
 - :mod:`~gaitdyn.dynamics.coordinates`: absolute segment angles and root position <-> q, v, a;
-- :mod:`~gaitdyn.dynamics.derivatives`: central-difference and spline derivatives;
 - :mod:`~gaitdyn.dynamics.batch`: ABA, CRBA, nonlinear effects, energies, whole-body CoM.
 
 >>> from gaitdyn.anthropometry import segment_parameters
@@ -36,7 +35,6 @@ from gaitdyn.dynamics.coordinates import (
     segments_to_q,
     v_to_segment_velocities,
 )
-from gaitdyn.dynamics.derivatives import central_difference, differentiate, spline_derivative
 from gaitdyn.dynamics.inverse import (
     RESIDUAL_NAMES,
     InverseDynamics,
@@ -53,10 +51,8 @@ __all__ = [
     "InverseDynamicsResult",
     "PlanarState",
     "center_of_mass",
-    "central_difference",
     "clinical_moments",
     "contact_generalized_forces",
-    "differentiate",
     "forward_dynamics",
     "inverse_dynamics",
     "kinetic_energy",
@@ -69,6 +65,5 @@ __all__ = [
     "segment_names",
     "segment_velocities_to_v",
     "segments_to_q",
-    "spline_derivative",
     "v_to_segment_velocities",
 ]

@@ -29,8 +29,8 @@ import numpy as np
 import pinocchio as pin
 
 from gaitdyn.dynamics._planar import as_frames, planar_structure
-from gaitdyn.dynamics.derivatives import differentiate
 from gaitdyn.errors import InputShapeError
+from gaitdyn.processing.derivatives import differentiate
 
 
 def segment_names(model: pin.Model) -> tuple[str, ...]:
@@ -287,7 +287,7 @@ def planar_state(model: pin.Model, t, root_position, angles, *, method: str = "c
     """q, v, a of a trial from root positions and absolute segment angles over time.
 
     The world-frame root position and the absolute angles are differentiated (see
-    :mod:`gaitdyn.dynamics.derivatives` for ``method`` and ``k``), then mapped to Pinocchio's
+    :mod:`gaitdyn.processing.derivatives` for ``method`` and ``k``), then mapped to Pinocchio's
     velocities and accelerations (local-frame root, relative joints).
 
     Parameters

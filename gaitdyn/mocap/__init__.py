@@ -2,8 +2,8 @@
 
 Modules: :mod:`~gaitdyn.mocap.trial` (the :class:`Trial` container), :mod:`~gaitdyn.mocap.c3d`,
 :mod:`~gaitdyn.mocap.opensim` (TRC/MOT/STO), :mod:`~gaitdyn.mocap.frames` (lab → ISB axes),
-:mod:`~gaitdyn.mocap.markersets`, :mod:`~gaitdyn.mocap.gaps`, :mod:`~gaitdyn.mocap.filters`,
-:mod:`~gaitdyn.mocap.events`, :mod:`~gaitdyn.mocap.kinematics`.
+:mod:`~gaitdyn.mocap.markersets`, :mod:`~gaitdyn.mocap.gaps`, :mod:`~gaitdyn.mocap.events`,
+:mod:`~gaitdyn.mocap.kinematics`. Filtering and derivatives are in :mod:`gaitdyn.processing`.
 """
 
 from gaitdyn.mocap.trial import Event, ForcePlate, Trial

@@ -19,7 +19,7 @@ What the reader does with the file, in order:
   the force is negated if its mean loaded component along that normal is negative. The stored
   moment is about the lab origin.
 - rates: analog-derived plate data are brought to the point rate by a boxcar mean over one
-  point period centred on each point frame (:func:`gaitdyn.mocap.filters.resample_to_points`);
+  point period centred on each point frame (:func:`gaitdyn.processing.filters.resample_to_points`);
   the centre of pressure and free moment are then computed from the resampled force and moment
   (never averaged themselves), and set to NaN where the vertical force is at most the threshold.
 - events: EVENT:CONTEXTS/LABELS/TIMES, times as [minutes, seconds] rows; an empty label with a
@@ -36,8 +36,8 @@ from pathlib import Path
 import numpy as np
 
 from gaitdyn.errors import FileFormatError
-from gaitdyn.mocap.filters import resample_to_points
 from gaitdyn.mocap.trial import Event, ForcePlate, Trial, centre_of_pressure
+from gaitdyn.processing.filters import resample_to_points
 
 __all__ = ["read_c3d", "unique_labels", "LENGTH_UNITS"]
 

@@ -40,7 +40,7 @@ import pinocchio as pin
 from gaitdyn.anthropometry import MASS_RANGE, check_subject, segment_parameters
 from gaitdyn.dynamics import ContactLoad, InverseDynamics, clinical_moments, planar_state, q_to_segments
 from gaitdyn.errors import NoGaitCycleError, SubjectParameterError
-from gaitdyn.mocap import filters, gaps, markersets
+from gaitdyn.mocap import gaps, markersets
 from gaitdyn.mocap.events import gait_cycles, plate_events, zeni_events
 from gaitdyn.mocap.frames import apply_rotation, lab_to_isb
 from gaitdyn.mocap.kinematics import angle_from_vertical, joint_angles, segment_angles
@@ -50,6 +50,7 @@ from gaitdyn.models import body7, leg3, load
 from gaitdyn.moments.contacts import FootLoads, assign_plates
 from gaitdyn.moments.outputs import OPENSIM_COORDINATES
 from gaitdyn.moments.planar import SIDES, model_segment_angles, scale_to_landmarks
+from gaitdyn.processing import filters
 
 MODELS = ("body7", "leg3")
 GRAVITY = (0.0, -9.80665, 0.0)

@@ -1,7 +1,7 @@
 """Time derivatives of sampled positions (time on the first axis).
 
 Two documented methods; both take positions that are already filtered (zero-lag Butterworth
-filtering lives in :mod:`gaitdyn.mocap.filters`):
+filtering lives in :mod:`gaitdyn.processing.filters`):
 
 ``"central"``
     Second-order central differences. First derivative: :func:`numpy.gradient` (``(x[i+1] -

@@ -10,6 +10,7 @@ import numpy as np
 from scipy import interpolate, ndimage, signal
 
 from gaitdyn.errors import InputShapeError
+from gaitdyn.processing.derivatives import central_difference, spline_derivative
 
 __all__ = ["butter", "butter_gain", "derivative", "resample", "resample_to_points"]
 
@@ -115,7 +116,7 @@ def butter(x, /, rate, *, cutoff=6.0, order=2, correct=True, nan_policy="raise")
 def derivative(x, /, rate, *, order=1, method="gradient"):
     """Time derivative of a signal sampled at a constant rate (Hz).
 
-    A rate-based front end to :mod:`gaitdyn.dynamics.derivatives`: ``'gradient'`` is its
+    A rate-based front end to :mod:`gaitdyn.processing.derivatives`: ``'gradient'`` is its
     ``central_difference`` (second-order central differences applied ``order`` times),
     ``'spline'`` its quintic ``spline_derivative``.
 
@@ -126,8 +127,6 @@ def derivative(x, /, rate, *, order=1, method="gradient"):
     >>> bool(np.allclose(derivative(t**2, 100.0), 2 * t))
     True
     """
-    from gaitdyn.dynamics.derivatives import central_difference, spline_derivative
-
     if order not in (1, 2):
         raise InputShapeError(f"derivative order must be 1 or 2, got {order}")
     if method == "gradient":
