@@ -83,6 +83,7 @@ from scipy.optimize import brentq, least_squares
 from gaitdyn.anthropometry.scaling import segment_parameters
 from gaitdyn.dynamics.batch import center_of_mass
 from gaitdyn.errors import InputShapeError, ModelError
+from gaitdyn.mocap.c3d_write import PLATE_CHANNELS, write_c3d
 from gaitdyn.models.loading import load
 from gaitdyn.models.subject import body7
 
@@ -128,7 +129,6 @@ CLEARANCE = 0.045
 PLATE_LENGTH, PLATE_WIDTH, PLATE_DEPTH = 0.60, 0.40, 0.040
 #: Rotation taking ISB vectors to the Z-up lab: ``v_lab = ISB_TO_LAB @ v_isb``.
 ISB_TO_LAB = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
-_PLATE_CHANNELS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 
 
 def isb_to_lab(xyz):
@@ -874,7 +874,7 @@ def _plates(gait, strikes, grf, cop, zfoot, n, h):
         m_lab[~on] = 0.0
         f_pl, m_pl = f_on @ r_pl, m_lab @ r_pl * 1000.0  # r_pl is symmetric: R^T v = v @ R
         chans = {}
-        for i, lab in enumerate(_PLATE_CHANNELS):
+        for i, lab in enumerate(PLATE_CHANNELS):
             vals = (f_pl if i < 3 else m_pl)[:, i % 3]
             chans[f"{lab}{j + 1}"] = vals
         analogs.update(chans)
@@ -884,84 +884,15 @@ def _plates(gait, strikes, grf, cop, zfoot, n, h):
     return plates, analogs
 
 
-def _param_int(c, group, name, values, shape=None):
-    from ezc3d import ezc3d as ez
-
-    arr = np.asarray(values, dtype=int)
-    shape = list(arr.shape) if shape is None else list(shape)
-    par = ez.Parameter(name)
-    par.set(ez.VecInt([int(x) for x in arr.reshape(-1, order="F")]), shape or [1])
-    c._storage["parameters"].add_parameter(group, par)
-
-
-def _param_float(c, group, name, values):
-    from ezc3d import ezc3d as ez
-
-    arr = np.asarray(values, dtype=float)
-    par = ez.Parameter(name)
-    par.set(ez.VecDouble([float(x) for x in arr.reshape(-1, order="F")]), list(arr.shape) or [1])
-    c._storage["parameters"].add_parameter(group, par)
-
-
-def _param_str(c, group, name, values):
-    from ezc3d import ezc3d as ez
-
-    par = ez.Parameter(name)
-    vals = [values] if isinstance(values, str) else list(values)
-    if isinstance(values, str):
-        par.set(values)
-    else:
-        par.set(ez.VecString(vals), [len(vals)])
-    c._storage["parameters"].add_parameter(group, par)
-
-
-def _build_c3d(trial: SyntheticTrial):
-    import ezc3d
-
-    c = ezc3d.c3d()
-    labels = list(trial.markers)
-    n = len(trial.time)
-    pts = np.ones((4, len(labels), n))
-    for i, lab in enumerate(labels):
-        pts[:3, i, :] = isb_to_lab(trial.markers[lab]).T * 1000.0
-    c["parameters"]["POINT"]["RATE"]["value"] = [float(trial.rate)]
-    c["parameters"]["POINT"]["LABELS"]["value"] = labels
-    c["parameters"]["POINT"]["DESCRIPTIONS"]["value"] = [""] * len(labels)
-    _param_str(c, "POINT", "UNITS", "mm")
-    c["data"]["points"] = pts
-    alabels = list(trial.analogs)
-    ratio = trial.params["analog_ratio"]
-    c["parameters"]["ANALOG"]["RATE"]["value"] = [float(trial.rate * ratio)]
-    c["parameters"]["ANALOG"]["LABELS"]["value"] = alabels
-    c["parameters"]["ANALOG"]["DESCRIPTIONS"]["value"] = [""] * len(alabels)
-    units = ["N" if lab[:2] in ("Fx", "Fy", "Fz") else "Nmm" for lab in alabels]
-    _param_str(c, "ANALOG", "UNITS", units)
-    _param_float(c, "ANALOG", "SCALE", np.ones(len(alabels)))
-    _param_int(c, "ANALOG", "OFFSET", np.zeros(len(alabels)))
-    _param_float(c, "ANALOG", "GEN_SCALE", [1.0])
-    c["data"]["analogs"] = np.stack([trial.analogs[lab] for lab in alabels])[None, :, :]
-    npl = len(trial.plates)
-    _param_int(c, "FORCE_PLATFORM", "USED", [npl])
-    _param_int(c, "FORCE_PLATFORM", "TYPE", [2] * npl)
-    _param_int(c, "FORCE_PLATFORM", "ZERO", [1, 0])
-    corners = np.stack([p["corners"].T * 1000.0 for p in trial.plates], -1)  # (3, 4, npl)
-    _param_float(c, "FORCE_PLATFORM", "CORNERS", corners)
-    _param_float(c, "FORCE_PLATFORM", "ORIGIN",
-                 np.stack([p["origin"] * 1000.0 for p in trial.plates], -1))
-    chan = np.array([[6 * j + i + 1 for j in range(npl)] for i in range(6)])  # (6, npl)
-    _param_int(c, "FORCE_PLATFORM", "CHANNEL", chan)
-    ev = trial.events
-    _param_int(c, "EVENT", "USED", [len(ev)])
-    _param_str(c, "EVENT", "CONTEXTS", [e[1] for e in ev])
-    _param_str(c, "EVENT", "LABELS", [e[0] for e in ev])
-    _param_str(c, "EVENT", "DESCRIPTIONS", ["" for _ in ev])
-    _param_str(c, "EVENT", "SUBJECTS", ["synthetic" for _ in ev])
-    _param_float(c, "EVENT", "TIMES", np.array([[0.0] * len(ev), [e[2] for e in ev]]))
-    _param_int(c, "EVENT", "ICON_IDS", [0] * len(ev))
-    _param_int(c, "EVENT", "GENERIC_FLAGS", [0] * len(ev))
-    _param_float(c, "PROCESSING", "Bodymass", [trial.params["mass"]])
-    _param_float(c, "PROCESSING", "Height", [trial.params["height"] * 1000.0])
-    return c
+def _write_c3d(trial: SyntheticTrial, path) -> None:
+    """The trial's lab file (Z-up, mm, N and N·mm channels) through :func:`gaitdyn.mocap.c3d_write.write_c3d`."""
+    units = {lab: "N" if lab[:2] in ("Fx", "Fy", "Fz") else "Nmm" for lab in trial.analogs}
+    write_c3d(path, {lab: isb_to_lab(m) for lab, m in trial.markers.items()}, trial.rate,
+              analogs=trial.analogs, analog_rate=trial.rate * trial.params["analog_ratio"], analog_units=units,
+              plates=[dict(corners=p["corners"], origin=p["origin"], channels=list(p["channels"]))
+                      for p in trial.plates],
+              events=[(label, context, time) for label, context, time in trial.events],
+              subject_mass=trial.params["mass"], subject_height=trial.params["height"])
 
 
 def _truth_csv(trial: SyntheticTrial) -> str:
@@ -1014,9 +945,8 @@ def write_trial(trial: SyntheticTrial, out_dir) -> dict:
     from gaitdyn.io import output_dir
 
     out_dir = Path(out_dir)
-    c = _build_c3d(trial)
     with output_dir(out_dir) as tmp:
-        c.write(str(tmp / "synthetic_walk.c3d"))
+        _write_c3d(trial, tmp / "synthetic_walk.c3d")
         (tmp / "truth.csv").write_text(_truth_csv(trial))
         (tmp / "body7.urdf").write_text(trial.urdf)
     return {"c3d": out_dir / "synthetic_walk.c3d", "truth": out_dir / "truth.csv",
