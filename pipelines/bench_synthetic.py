@@ -21,7 +21,7 @@ def main() -> None:
     ap.add_argument("--cycles", type=int, default=3, help="gait cycles in the trial (default 3)")
     args = ap.parse_args()
     fit_time = []
-    fit = synthetic._fit_pelvis
+    fit = synthetic.fit_pelvis
 
     def timed_fit(*a, **k):
         t0 = time.perf_counter()
@@ -29,7 +29,7 @@ def main() -> None:
         fit_time.append(time.perf_counter() - t0)
         return sol
 
-    synthetic._fit_pelvis = timed_fit
+    synthetic.fit_pelvis = timed_fit
     t0 = time.perf_counter()
     trial = generate_trial(n_cycles=args.cycles)
     t1 = time.perf_counter()

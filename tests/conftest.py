@@ -29,3 +29,11 @@ def shared_path(*parts: str) -> Path:
 def shared_file():
     """Return :func:`shared_path`, for tests that take it as a fixture."""
     return shared_path
+
+
+@pytest.fixture(scope="session")
+def synthetic_trial():
+    """One synthetic walking trial (:func:`gaitdyn.datasets.generate_trial` defaults: 3 cycles, 100 Hz)."""
+    from gaitdyn.datasets import generate_trial
+
+    return generate_trial()

@@ -4,14 +4,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from gaitdyn.datasets.synthetic import (
-    HEEL_RISE,
-    TOE_OFF,
-    generate_trial,
-    isb_to_lab,
-    lab_to_isb_matrix,
-    write_trial,
-)
+from gaitdyn.datasets import generate_trial, isb_to_lab, lab_to_isb_matrix, write_trial
+from gaitdyn.datasets.gait import HEEL_RISE, TOE_OFF
 from gaitdyn.errors import ModelError
 from gaitdyn.models.loading import load
 
@@ -19,8 +13,8 @@ G = 9.80665
 
 
 @pytest.fixture(scope="module")
-def trial():
-    return generate_trial()
+def trial(synthetic_trial):
+    return synthetic_trial
 
 
 @pytest.fixture(scope="module")

@@ -13,9 +13,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from gaitdyn.datasets import generate_trial
 from gaitdyn.models import load
+from gaitdyn.passive import compass_walker, find_gait
+from gaitdyn.passive.replay import walk
 from gaitdyn.viz.replay import ReplayServer, write_html
-from gaitdyn.viz.samples import body7_walk, compass_swing
 from gaitdyn.viz.scene import build_scene
 
 ON_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
@@ -48,7 +50,7 @@ def browser():
 
 @pytest.fixture(scope="module")
 def body7_10s():
-    return body7_walk(duration=10.0, rate=100.0)
+    return generate_trial(n_cycles=9).trajectory()  # 10.8 s
 
 
 def _open(browser, url, allowed_schemes):
@@ -138,28 +140,28 @@ def test_body7_html_in_browser(browser, body7_10s, tmp_path):
     page, requests, errors = _open(browser, out.as_uri(), {"file", "data"})
     try:
         assert not errors
-        _check_page(page, body7_10s, scene, "foot_r_0", (20, 70))
+        _check_page(page, body7_10s, scene, "foot_r_0", (100, 130))  # right swing
         assert requests and all(urlparse(u).scheme in ("file", "data") for u in requests), requests
     finally:
         page.close()
 
 
 def test_compass_html_in_browser(browser, tmp_path):
-    traj = compass_swing(duration=2.0, rate=100.0)
+    traj = walk(find_gait(compass_walker(), 0.05), 3)
     out = tmp_path / "compass.html"
     scene = build_scene(traj)
     write_html(scene, out)
     page, requests, errors = _open(browser, out.as_uri(), {"file", "data"})
     try:
         assert not errors
-        _check_page(page, traj, scene, "swing_leg_0", (0, 50))
+        _check_page(page, traj, scene, "leg_b_0", (0, 50))
         assert all(urlparse(u).scheme in ("file", "data") for u in requests), requests
     finally:
         page.close()
 
 
-def test_live_server_page(browser):
-    traj = body7_walk(duration=2.0, rate=100.0)
+def test_live_server_page(browser, synthetic_trial):
+    traj = synthetic_trial.trajectory()
     with ReplayServer(traj) as server:
         page, requests, errors = _open(browser, server.url, {"http", "ws"})
         try:

@@ -6,18 +6,17 @@ import pytest
 
 from gaitdyn.models import load
 from gaitdyn.viz.plots import plot_cycles, plot_grf, plot_joint_angles, plot_joint_moments, read_normative
-from gaitdyn.viz.samples import body7_walk
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.fixture(scope="module")
-def walk():
-    return body7_walk(duration=3.0, rate=100.0)
+def walk(synthetic_trial):
+    return synthetic_trial.trajectory()
 
 
 def _cycles(walk, joint, sign=1.0, scale=np.degrees):
-    """Cut a joint's angle into 1-s strides normalised to 101 points, as a pipeline would."""
+    """Cut a joint's angle into three 1-s windows normalised to 101 points, as a pipeline cuts strides."""
     model, _, _ = load(walk.urdf)
     out = {}
     for side in ("r", "l"):

@@ -8,9 +8,10 @@ import umsgpack
 
 from gaitdyn.errors import InputShapeError, ModelError
 from gaitdyn.models import compass_floating, load
+from gaitdyn.passive import compass_walker, find_gait
+from gaitdyn.passive.replay import walk as passive_walk
 from gaitdyn.trajectory import Trajectory
 from gaitdyn.viz.replay import html
-from gaitdyn.viz.samples import body7_walk, compass_swing
 from gaitdyn.viz.scene import build_scene
 
 
@@ -32,8 +33,11 @@ def _f32(ext):
 
 
 @pytest.fixture(scope="module")
-def walk():
-    return body7_walk(duration=1.0, rate=100.0)
+def walk(synthetic_trial):
+    """The first second (101 samples at 100 Hz) of the synthetic trial's true motion."""
+    t = synthetic_trial.trajectory()
+    return Trajectory(t.urdf, t.time[:101], t.q[:101], forces={k: f[:101] for k, f in t.forces.items()},
+                      cops={k: c[:101] for k, c in t.cops.items()})
 
 
 @pytest.mark.parametrize("meshes, kind", [("human", "BufferGeometry"), ("plain", None)])
@@ -91,7 +95,7 @@ def test_grf_arrows_hidden_when_unloaded(walk):
 
 
 def test_ground_tilted_by_slope():
-    scene = build_scene(compass_swing(duration=0.5, rate=20.0, slope=0.1))
+    scene = build_scene(passive_walk(find_gait(compass_walker(), 0.1), 1))
     (tf,) = [c for c in _decoded(scene) if c["type"] == "set_transform" and c["path"] == "/meshcat/gaitdyn/ground"]
     m = np.array(tf["matrix"]).reshape(4, 4).T
     # +X of the ground slab points downhill: rotated by -slope about Z

@@ -12,8 +12,9 @@ import psutil
 import pytest
 
 from gaitdyn.cli import main
+from gaitdyn.passive import compass_walker, find_gait
+from gaitdyn.passive.replay import walk
 from gaitdyn.viz.replay import ReplayServer
-from gaitdyn.viz.samples import compass_swing
 
 
 def _listening(pid):
@@ -30,7 +31,7 @@ def _refused(port):
 def npz(tmp_path):
     path = tmp_path / "result" / "trajectory.npz"
     path.parent.mkdir()
-    compass_swing(duration=1.0, rate=50.0).save(path)
+    walk(find_gait(compass_walker(), 0.05), 1).save(path)
     return path
 
 
