@@ -1,10 +1,16 @@
 """Dynamics on Pinocchio, batched over the frames of a trial.
 
-- :mod:`~gaitdyn.dynamics.inverse`: joint moments, residual, joint reactions and segment
-  accelerations (:func:`inverse_dynamics`, :func:`clinical_moments`);
+Model-agnostic (any Pinocchio model):
+
+- :mod:`~gaitdyn.dynamics.batch`: ABA, CRBA, nonlinear effects, energies, whole-body CoM;
 - :mod:`~gaitdyn.dynamics.contacts`: ground reactions as :class:`ContactLoad`;
-- :mod:`~gaitdyn.dynamics.coordinates`: absolute segment angles and root position <-> q, v, a;
-- :mod:`~gaitdyn.dynamics.batch`: ABA, CRBA, nonlinear effects, energies, whole-body CoM.
+- :mod:`~gaitdyn.dynamics.frames`: checks of per-frame arrays.
+
+Planar models only (:mod:`gaitdyn.dynamics.planar`, re-exported here):
+
+- :mod:`~gaitdyn.dynamics.planar.inverse`: joint moments, residual, joint reactions and segment
+  accelerations (:func:`inverse_dynamics`, :func:`clinical_moments`);
+- :mod:`~gaitdyn.dynamics.planar.coordinates`: absolute segment angles and root position <-> q, v, a.
 
 >>> from gaitdyn.anthropometry import segment_parameters
 >>> from gaitdyn.models import leg3, load
@@ -25,8 +31,13 @@ from gaitdyn.dynamics.batch import (
     potential_energy,
 )
 from gaitdyn.dynamics.contacts import ContactLoad, contact_generalized_forces
-from gaitdyn.dynamics.coordinates import (
+from gaitdyn.dynamics.planar import (
+    RESIDUAL_NAMES,
+    InverseDynamics,
+    InverseDynamicsResult,
     PlanarState,
+    clinical_moments,
+    inverse_dynamics,
     planar_state,
     q_to_segments,
     segment_accelerations_to_a,
@@ -34,13 +45,6 @@ from gaitdyn.dynamics.coordinates import (
     segment_velocities_to_v,
     segments_to_q,
     v_to_segment_velocities,
-)
-from gaitdyn.dynamics.inverse import (
-    RESIDUAL_NAMES,
-    InverseDynamics,
-    InverseDynamicsResult,
-    clinical_moments,
-    inverse_dynamics,
 )
 
 __all__ = [

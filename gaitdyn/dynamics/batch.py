@@ -12,8 +12,8 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from gaitdyn.dynamics._planar import as_frames
 from gaitdyn.dynamics.contacts import contact_generalized_forces
+from gaitdyn.dynamics.frames import as_frames
 
 
 def _qv(model, q, v=None, vname="v"):
@@ -21,6 +21,16 @@ def _qv(model, q, v=None, vname="v"):
     if v is None:
         return q, None
     return q, as_frames(vname, v, model.nv, q.shape[0])
+
+
+def _per_frame(model, algorithm, shape, *frames):
+    """``algorithm(model, data, f[i] for f in frames)`` for every frame ``i``, into an (N, *shape) array."""
+    data = model.createData()
+    n = frames[0].shape[0]
+    out = np.empty((n, *shape))
+    for i in range(n):
+        out[i] = algorithm(model, data, *(f[i] for f in frames))
+    return out
 
 
 def forward_dynamics(model: pin.Model, q, v, tau, contacts=()) -> np.ndarray:
@@ -54,12 +64,7 @@ def forward_dynamics(model: pin.Model, q, v, tau, contacts=()) -> np.ndarray:
     tau = as_frames("tau", tau, model.nv, q.shape[0])
     if contacts:
         tau = tau + contact_generalized_forces(model, q, contacts)
-    data = model.createData()
-    out = np.empty((q.shape[0], model.nv))
-    aba = pin.aba
-    for i in range(q.shape[0]):
-        out[i] = aba(model, data, q[i], v[i], tau[i])
-    return out
+    return _per_frame(model, pin.aba, (model.nv,), q, v, tau)
 
 
 def mass_matrix(model: pin.Model, q) -> np.ndarray:
@@ -75,11 +80,7 @@ def mass_matrix(model: pin.Model, q) -> np.ndarray:
     (True, 14.895)
     """
     q, _ = _qv(model, q)
-    data = model.createData()
-    out = np.empty((q.shape[0], model.nv, model.nv))
-    crba = pin.crba
-    for i in range(q.shape[0]):
-        out[i] = crba(model, data, q[i])
+    out = _per_frame(model, pin.crba, (model.nv, model.nv), q)
     upper = np.triu(out)
     return upper + np.swapaxes(np.triu(out, 1), 1, 2)
 
@@ -97,12 +98,7 @@ def nonlinear_effects(model: pin.Model, q, v) -> np.ndarray:
     146.12
     """
     q, v = _qv(model, q, v)
-    data = model.createData()
-    out = np.empty((q.shape[0], model.nv))
-    nle = pin.nonLinearEffects
-    for i in range(q.shape[0]):
-        out[i] = nle(model, data, q[i], v[i])
-    return out
+    return _per_frame(model, pin.nonLinearEffects, (model.nv,), q, v)
 
 
 def kinetic_energy(model: pin.Model, q, v) -> np.ndarray:
@@ -117,12 +113,7 @@ def kinetic_energy(model: pin.Model, q, v) -> np.ndarray:
     29.79
     """
     q, v = _qv(model, q, v)
-    data = model.createData()
-    out = np.empty(q.shape[0])
-    ke = pin.computeKineticEnergy
-    for i in range(q.shape[0]):
-        out[i] = ke(model, data, q[i], v[i])
-    return out
+    return _per_frame(model, pin.computeKineticEnergy, (), q, v)
 
 
 def potential_energy(model: pin.Model, q) -> np.ndarray:
@@ -138,12 +129,7 @@ def potential_energy(model: pin.Model, q) -> np.ndarray:
     146.12
     """
     q, _ = _qv(model, q)
-    data = model.createData()
-    out = np.empty(q.shape[0])
-    pe = pin.computePotentialEnergy
-    for i in range(q.shape[0]):
-        out[i] = pe(model, data, q[i])
-    return out
+    return _per_frame(model, pin.computePotentialEnergy, (), q)
 
 
 class CenterOfMass(NamedTuple):

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from gaitdyn.dynamics._planar import frames_list
+from gaitdyn.dynamics.frames import frames_list
 from gaitdyn.errors import InputShapeError, ModelError
 
 

@@ -130,7 +130,7 @@ def model_segment_angles(lm: dict, model, *, side: str = "Right") -> tuple[np.nd
     >>> root.tolist(), (angles.round(3) + 0.0).tolist()
     ([[0.0, 0.9]], [[0.245, 0.0, 0.0]])
     """
-    from gaitdyn.dynamics.coordinates import segment_names
+    from gaitdyn.dynamics import segment_names
 
     names = segment_names(model)
     if "hat" in names:

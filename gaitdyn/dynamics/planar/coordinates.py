@@ -28,7 +28,8 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from gaitdyn.dynamics._planar import as_frames, planar_structure
+from gaitdyn.dynamics.frames import as_frames
+from gaitdyn.dynamics.planar.structure import planar_structure
 from gaitdyn.errors import InputShapeError
 from gaitdyn.processing.derivatives import differentiate
 

@@ -41,8 +41,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from gaitdyn.dynamics._planar import PLANAR, as_frames, planar_structure
 from gaitdyn.dynamics.contacts import ContactLoad, resolve_contact
+from gaitdyn.dynamics.frames import as_frames
+from gaitdyn.dynamics.planar.structure import PLANAR, planar_structure
 from gaitdyn.errors import InputShapeError
 
 RESIDUAL_NAMES = ("Fx_N", "Fy_N", "Mz_Nm")
@@ -195,7 +196,7 @@ class InverseDynamics:
             norm = np.hypot(q[:, i + 2], q[:, i + 3])
             bad = np.abs(norm - 1.0) > 1e-6
             if bad.any():
-                from gaitdyn.dynamics._planar import frames_list
+                from gaitdyn.dynamics.frames import frames_list
 
                 raise InputShapeError(f"q: the root's (cos, sin) is not a unit vector at frames {frames_list(bad)} "
                                       "(0-based): build q with gaitdyn.dynamics.segments_to_q")
@@ -266,7 +267,7 @@ def inverse_dynamics(model: pin.Model, q, v, a, contacts: list[ContactLoad] | tu
         :func:`gaitdyn.dynamics.segments_to_q`).
     v, a : array_like, shape (N, nv)
         Velocities and accelerations (root translational part in its local frame; see
-        :mod:`gaitdyn.dynamics.coordinates`).
+        :mod:`gaitdyn.dynamics.planar.coordinates`).
     contacts : sequence of ContactLoad
         External loads (ground reactions) in world coordinates, any number (one per foot or plate);
         NaN or zero rows when unloaded.
