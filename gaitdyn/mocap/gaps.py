@@ -120,26 +120,15 @@ def fill_gaps(markers, /, rate, *, max_gap=0.1, on_long="raise", edges="raise", 
         raise InputShapeError(f"edges must be 'raise' or 'leave', got {edges!r}")
     if on_long not in ("raise", "report"):
         raise InputShapeError(f"on_long must be 'raise' or 'report', got {on_long!r}")
-    names = list(markers) if labels is None else list(labels)
     out = dict(markers)
     report, too_long = [], []
-    for name in names:
+    for name in list(markers) if labels is None else list(labels):
         x = np.asarray(markers[name], float)
-        gaps = find_gaps(x, rate, name=name)
-        inner = [g for g in gaps if not g.edge and g.length <= max_gap + 1e-12]
-        long_ = [g for g in gaps if not g.edge and g.length > max_gap + 1e-12]
-        long_edges = [g for g in gaps if g.edge and g.length > max_gap + 1e-12]
-        too_long += long_ + (long_edges if edges == "raise" else [])
-        report += [g for g in gaps if g.edge] + long_
-        if not inner:
-            continue
-        valid = np.isfinite(x).all(axis=1)
-        idx = np.flatnonzero(valid)
-        spline = CubicSpline(idx, x[idx], axis=0)
-        fill = np.concatenate([np.arange(g.first, g.last + 1) for g in inner])
-        y = x.copy()
-        y[fill] = spline(fill)
-        out[name] = y
+        inner, left, refused = _sort_gaps(find_gaps(x, rate, name=name), max_gap, edges)
+        report += left
+        too_long += refused
+        if inner:
+            out[name] = _spline_fill(x, inner)
     if too_long and on_long == "raise":
         lines = "; ".join(str(g) for g in too_long)
         raise GapTooLongError(
@@ -148,6 +137,25 @@ def fill_gaps(markers, /, rate, *, max_gap=0.1, on_long="raise", edges="raise", 
             "or drop these markers"
         )
     return out, report
+
+
+def _sort_gaps(gaps, max_gap, edges):
+    """(inner gaps to fill, gaps left unfilled, gaps too long) of one marker (see :func:`fill_gaps`)."""
+    long = [g.length > max_gap + 1e-12 for g in gaps]
+    inner = [g for g, lg in zip(gaps, long, strict=True) if not g.edge and not lg]
+    long_inner = [g for g, lg in zip(gaps, long, strict=True) if not g.edge and lg]
+    long_edges = [g for g, lg in zip(gaps, long, strict=True) if g.edge and lg]
+    edge = [g for g in gaps if g.edge]
+    return inner, edge + long_inner, long_inner + (long_edges if edges == "raise" else [])
+
+
+def _spline_fill(x, gaps):
+    """``x`` with the frames of ``gaps`` replaced by a cubic spline through its valid frames."""
+    idx = np.flatnonzero(np.isfinite(x).all(axis=1))
+    fill = np.concatenate([np.arange(g.first, g.last + 1) for g in gaps])
+    y = x.copy()
+    y[fill] = CubicSpline(idx, x[idx], axis=0)(fill)
+    return y
 
 
 def fill_trial_gaps(trial, /, *, max_gap=0.1, on_long="raise", edges="raise", labels=None):
