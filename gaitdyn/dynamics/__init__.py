@@ -21,6 +21,7 @@ Planar models only (:mod:`gaitdyn.dynamics.planar`, re-exported here):
 
 import numpy as np  # noqa: F401  (used by the docstring example)
 
+from gaitdyn.dynamics import planar
 from gaitdyn.dynamics.batch import (
     CenterOfMass,
     center_of_mass,
@@ -31,43 +32,17 @@ from gaitdyn.dynamics.batch import (
     potential_energy,
 )
 from gaitdyn.dynamics.contacts import ContactLoad, contact_generalized_forces
-from gaitdyn.dynamics.planar import (
-    RESIDUAL_NAMES,
-    InverseDynamics,
-    InverseDynamicsResult,
-    PlanarState,
-    clinical_moments,
-    inverse_dynamics,
-    planar_state,
-    q_to_segments,
-    segment_accelerations_to_a,
-    segment_names,
-    segment_velocities_to_v,
-    segments_to_q,
-    v_to_segment_velocities,
-)
+from gaitdyn.dynamics.planar import *  # noqa: F403  (the planar names, re-exported)
 
 __all__ = [
-    "RESIDUAL_NAMES",
     "CenterOfMass",
     "ContactLoad",
-    "InverseDynamics",
-    "InverseDynamicsResult",
-    "PlanarState",
     "center_of_mass",
-    "clinical_moments",
     "contact_generalized_forces",
     "forward_dynamics",
-    "inverse_dynamics",
     "kinetic_energy",
     "mass_matrix",
     "nonlinear_effects",
-    "planar_state",
     "potential_energy",
-    "q_to_segments",
-    "segment_accelerations_to_a",
-    "segment_names",
-    "segment_velocities_to_v",
-    "segments_to_q",
-    "v_to_segment_velocities",
+    *planar.__all__,
 ]
