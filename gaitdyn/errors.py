@@ -42,3 +42,7 @@ class NoGaitCycleError(GaitdynError, ValueError):
 
 class ConvergenceError(GaitdynError, RuntimeError):
     """A numerical search (periodic gait, root finding) that did not converge."""
+
+
+class SettingsError(GaitdynError, ValueError):
+    """A job option or a settings file outside what gaitdyn accepts (a cutoff <= 0, an unknown key)."""

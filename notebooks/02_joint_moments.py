@@ -24,9 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+import gaitdyn as gd
 from gaitdyn.datasets import generate_trial, write_trial
-from gaitdyn.moments.outputs import write_outputs
-from gaitdyn.moments.pipeline import compute_moments
 
 folder = Path(tempfile.mkdtemp())
 files = write_trial(generate_trial(1.80, 72.6, "male", n_cycles=3), folder / "trial")
@@ -34,29 +33,35 @@ print(files["c3d"])
 
 # %% [markdown]
 # One call does the whole job; its notes say what it chose (marker set, lab axes, body mass).
+# Every choice is one `gd.MomentsOptions` (here the defaults: body7, both sides, 6 Hz low-pass).
 
 # %%
-result = compute_moments(files["c3d"])
+trial = gd.read_trial(files["c3d"])
+result = gd.compute_moments(trial, options=gd.MomentsOptions(cutoff=6.0))
 print("\n".join(result.notes))
 
 # %% [markdown]
-# The columns carry their units and sign conventions in their names: a positive
-# `knee_r_extension_moment_Nm` is an internal knee extensor moment.
+# Results are asked for by what they are, not by splitting column names: `result.moment(joint, side)`
+# is the net internal moment named after its positive direction (hip and knee extension, ankle
+# plantarflexion), and `result.cycles` are typed records (side, start, end, foot off, on a plate).
+# The column names (`knee_r_extension_moment_Nm`) carry the same units and signs, built and read by
+# `gd.column_name` / `gd.parse_column`.
 
 # %%
-for side in result.sides:
-    k = side[0].lower()
-    for t0, t1, on_plate in result.cycles[side]:
-        sel = (result.time >= t0) & (result.time <= t1)
-        if on_plate:
-            pf = result.columns[f"ankle_{k}_plantarflexion_moment_Nm_per_kg"][sel].max()
-            print(f"{side} cycle {t0:.2f}-{t1:.2f} s: peak plantarflexor moment {pf:.2f} N m/kg")
+for cycle in result.cycles:
+    if cycle.on_plate:
+        sel = cycle.mask(result.time)
+        pf = result.moment("ankle", cycle.side, per_kg=True)[sel].max()
+        print(f"{cycle.side.value} cycle {cycle.start:.2f}-{cycle.end:.2f} s: peak plantarflexor moment "
+              f"{pf:.2f} N m/kg")
 
 # %% [markdown]
-# Write everything a gait lab expects: CSV, OpenSim `.sto`/`.mot`, plots and the replay input.
+# Write the data a gait lab expects: CSV, OpenSim `.sto`/`.mot`, the replay input and `settings.json`,
+# from which `gaitdyn moments --settings settings.json` reruns the job exactly. (`gaitdyn moments` also
+# draws the plots, with `gaitdyn.viz`.)
 
 # %%
-paths = write_outputs(result, folder / "moments")
+paths = result.save(folder / "moments")
 for kind, path in paths.items():
     print(f"{kind:12s} {path.name}")
-assert np.isfinite(result.columns["knee_r_extension_moment_Nm"]).all()
+assert np.isfinite(result.moment("knee", "r")).all()

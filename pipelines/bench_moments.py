@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitdyn.mocap.readers import read_trial
 from gaitdyn.mocap.trial import Trial
 from gaitdyn.moments.outputs import write_outputs
 from gaitdyn.moments.pipeline import compute_moments
@@ -45,7 +46,7 @@ def run(label: str, trial, out: Path) -> None:
     prof.enable()
     result = compute_moments(trial)
     t1 = time.perf_counter()
-    write_outputs(result, out, plots=False)
+    write_outputs(result, out)
     prof.disable()
     t2 = time.perf_counter()
     minutes = minutes or (result.time[-1] - result.time[0]) / 60
@@ -62,7 +63,7 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         run("Vicon trial", VICON, Path(tmp) / "a")
-        run("long trial", repeated(Trial.from_c3d(VICON), args.minutes), Path(tmp) / "b")
+        run("long trial", repeated(read_trial(VICON), args.minutes), Path(tmp) / "b")
 
 
 if __name__ == "__main__":

@@ -29,3 +29,19 @@ def shared_path(*parts: str) -> Path:
 def shared_file():
     """Return :func:`shared_path`, for tests that take it as a fixture."""
     return shared_path
+
+
+@pytest.fixture(scope="session")
+def synthetic_trial():
+    """gaitdyn's synthetic walking trial (1.80 m, 72.6 kg, male; 3 cycles), generated once per test session."""
+    from gaitdyn.datasets import generate_trial
+
+    return generate_trial(1.80, 72.6, "male")
+
+
+@pytest.fixture(scope="session")
+def synthetic_files(synthetic_trial, tmp_path_factory):
+    """:func:`synthetic_trial` written once per session: ``{"c3d", "truth", "urdf"}`` paths (read only)."""
+    from gaitdyn.datasets import write_trial
+
+    return write_trial(synthetic_trial, tmp_path_factory.mktemp("synthetic") / "trial")

@@ -10,7 +10,6 @@ from gaitdyn.datasets.synthetic import (
     generate_trial,
     isb_to_lab,
     lab_to_isb_matrix,
-    write_trial,
 )
 from gaitdyn.errors import ModelError
 from gaitdyn.models.loading import load
@@ -18,14 +17,14 @@ from gaitdyn.models.loading import load
 G = 9.80665
 
 
-@pytest.fixture(scope="module")
-def trial():
-    return generate_trial()
+@pytest.fixture
+def trial(synthetic_trial):
+    return synthetic_trial  # generate_trial() with its defaults, shared by the session (conftest.py)
 
 
-@pytest.fixture(scope="module")
-def files(trial, tmp_path_factory):
-    return write_trial(trial, tmp_path_factory.mktemp("syn") / "walk")
+@pytest.fixture
+def files(synthetic_files):
+    return synthetic_files
 
 
 def test_markers_and_analogs_agree_in_two_readers(trial, files):
@@ -77,9 +76,9 @@ def test_ezc3d_forceplates_give_the_grf_back(trial, files):
 
 
 def test_gaitdyn_reader_gives_the_grf_back(trial, files):
-    from gaitdyn.mocap.trial import Trial
+    from gaitdyn.mocap.readers import read_trial
 
-    t = Trial.from_c3d(files["c3d"])
+    t = read_trial(files["c3d"])
     assert t.subject_mass == pytest.approx(72.6, rel=1e-6)
     assert t.subject_height == pytest.approx(1.80)
     rot = lab_to_isb_matrix()

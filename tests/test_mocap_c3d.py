@@ -6,7 +6,7 @@ from conftest import shared_path
 
 from gaitdyn.errors import FileFormatError
 from gaitdyn.mocap.c3d import unique_labels
-from gaitdyn.mocap.trial import Trial
+from gaitdyn.mocap.readers import read_trial
 
 VICON = "c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d"
 MA = "c3dorg_sample00_MotionAnalysis_Walk1.c3d"
@@ -17,7 +17,7 @@ _CACHE = {}
 
 def load(name):
     if name not in _CACHE:
-        _CACHE[name] = Trial.from_c3d(shared_path("data", "c3d", name))
+        _CACHE[name] = read_trial(shared_path("data", "c3d", name))
     return _CACHE[name]
 
 
@@ -147,12 +147,12 @@ def test_not_a_c3d_and_truncated(tmp_path):
     bad = tmp_path / "notes.c3d"
     bad.write_text("this is not a c3d file\n" * 50)
     with pytest.raises(FileFormatError, match="notes.c3d"):
-        Trial.from_c3d(bad)
+        read_trial(bad)
     src = shared_path("data", "c3d", "demotuBMC_Gait.c3d").read_bytes()
     for n in (300, 700, len(src) // 2):
         cut = tmp_path / f"cut{n}.c3d"
         cut.write_bytes(src[:n])
         with pytest.raises(FileFormatError, match=f"cut{n}.c3d"):
-            Trial.from_c3d(cut)
+            read_trial(cut)
     with pytest.raises(FileFormatError):
-        Trial.from_c3d(tmp_path / "missing.c3d")
+        read_trial(tmp_path / "missing.c3d")

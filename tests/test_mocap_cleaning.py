@@ -7,7 +7,7 @@ from conftest import shared_path
 from gaitdyn.errors import GapTooLongError, InputShapeError
 from gaitdyn.mocap.filters import butter, butter_gain, derivative, resample, resample_to_points
 from gaitdyn.mocap.gaps import fill_gaps, fill_trial_gaps, find_gaps, trim_to_valid
-from gaitdyn.mocap.trial import Trial
+from gaitdyn.mocap.readers import read_trial
 
 
 def test_butter_keeps_low_kills_high_with_analytic_gains():
@@ -82,7 +82,7 @@ def test_long_gap_raises_or_reports():
 
 
 def test_demotu_gaps_raise_by_default_and_pass_with_larger_max_gap():
-    t = Trial.from_c3d(shared_path("data", "c3d", "demotuBMC_Gait.c3d"))
+    t = read_trial(shared_path("data", "c3d", "demotuBMC_Gait.c3d"))
     with pytest.raises(GapTooLongError) as err:
         fill_trial_gaps(t)
     msg = str(err.value)

@@ -18,14 +18,14 @@ from gaitdyn.mocap.kinematics import (
     segment_lengths,
 )
 from gaitdyn.mocap.markersets import detect_markerset, hip_joint_centre, landmarks
-from gaitdyn.mocap.trial import Trial
+from gaitdyn.mocap.readers import read_trial
 
 VICON = "c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d"
 
 
 @pytest.fixture(scope="module")
 def vicon():
-    return Trial.from_c3d(shared_path("data", "c3d", VICON)).to_isb()
+    return read_trial(shared_path("data", "c3d", VICON)).to_isb()
 
 
 def winter_markers():
@@ -92,7 +92,7 @@ def test_hjc_regressions_near_cgm2_hip_centre(vicon):
 
 def test_markerset_detection_and_missing_markers(vicon):
     assert detect_markerset(vicon.markers).name == "cgm2"
-    ma = Trial.from_c3d(shared_path("data", "c3d", "c3dorg_sample00_MotionAnalysis_Walk1.c3d"))
+    ma = read_trial(shared_path("data", "c3d", "c3dorg_sample00_MotionAnalysis_Walk1.c3d"))
     lm = landmarks(ma)
     assert lm["markerset"] == "plug-in-gait" and lm["trunk"] is not None
     assert np.array_equal(lm["Right"]["toe"], ma.markers["R.TO"], equal_nan=True)
@@ -106,7 +106,7 @@ def test_frames_mapping_and_right_handedness(vicon):
     assert np.allclose(R, vicon.lab_to_isb) and np.linalg.det(R) == pytest.approx(1)
     with pytest.raises(InputShapeError):
         parse_mapping(np.diag([1.0, 1.0, -1.0]))
-    raw = Trial.from_c3d(shared_path("data", "c3d", "demotuBMC_Gait.c3d"))
+    raw = read_trial(shared_path("data", "c3d", "demotuBMC_Gait.c3d"))
     rot, report = lab_to_isb(raw)
     assert "vertical: lab +z" in report and "forward: lab -x" in report
     isb = raw.to_isb()

@@ -13,7 +13,8 @@ from gaitdyn.mocap.opensim import (
     write_sto,
     write_trc,
 )
-from gaitdyn.mocap.trial import ForcePlate, Trial
+from gaitdyn.mocap.readers import read_trial
+from gaitdyn.mocap.trial import ForcePlate
 
 RNG = np.random.default_rng(7)
 
@@ -32,7 +33,7 @@ def test_trc_round_trip_is_exact(tmp_path):
     for k in markers:
         assert np.array_equal(back[k], markers[k], equal_nan=True)
     assert header["DataRate"] == 100.0 and header["Units"] == "m"
-    trial = Trial.from_trc(path)
+    trial = read_trial(path)
     assert trial.point_rate == 100.0 and trial.n_frames == n
 
 

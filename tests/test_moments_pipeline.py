@@ -1,17 +1,14 @@
 """The moments pipeline on real gait-lab recordings (../shared/data)."""
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 from conftest import shared_path
 
+import gaitdyn as gd
+from gaitdyn.cli import main
+from gaitdyn.commands.moments import write_result
 from gaitdyn.errors import FileFormatError, MissingMarkerError, NoGaitCycleError, SubjectParameterError
-from gaitdyn.mocap.trial import Trial
 from gaitdyn.mocap.winter import read_winter_table
-from gaitdyn.moments.outputs import write_outputs
-from gaitdyn.moments.pipeline import compute_moments, compute_moments_opensim
 
 VICON = "c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d"
 MOTION = "c3dorg_sample00_MotionAnalysis_Walk1.c3d"
@@ -20,31 +17,23 @@ G = 9.80665
 
 @pytest.fixture(scope="module")
 def vicon():
-    return compute_moments(shared_path("data", "c3d", VICON))
+    return gd.compute_moments(shared_path("data", "c3d", VICON))
 
 
 def _stances(r):
     """(side, cycle start, foot off, cycle end) of each cycle whose stance is on a plate."""
-    out = []
-    for side in r.sides:
-        offs = sorted(e.time for e in r.events if e.label == "Foot Off" and e.context == side)
-        for t0, t1, ok in r.cycles[side]:
-            off = next((t for t in offs if t0 < t < t1), None)
-            if ok and off is not None:
-                out.append((side, t0, off, t1))
-    return out
+    return [(c.side, c.start, c.foot_off, c.end) for c in r.cycles if c.on_plate and c.foot_off is not None]
 
 
 @pytest.mark.parametrize("name, height", [(VICON, None), (MOTION, 1.75)])
 def test_stance_on_a_plate_looks_like_walking(name, height):
-    r = compute_moments(shared_path("data", "c3d", name), height=height)
+    r = gd.compute_moments(shared_path("data", "c3d", name), options=gd.MomentsOptions(height=height))
     stances = _stances(r)
     assert stances, r.notes
     for side, t0, off, t1 in stances:
-        k = side[0].lower()
         sel = (r.time >= t0) & (r.time <= off)
-        pf = r.columns[f"ankle_{k}_plantarflexion_moment_Nm_per_kg"][sel].max()
-        vgrf = r.columns[f"grf_{k}_Fy_N"][sel].max() / (r.mass * G)
+        pf = r.moment("ankle", side, per_kg=True)[sel].max()
+        vgrf = r.column("grf", side, "Fy", "N")[sel].max() / (r.mass * G)
         stance = (off - t0) / (t1 - t0)
         print(f"{name} {side}: peak plantarflexor {pf:.2f} N m/kg, peak vGRF {vgrf:.2f} BW, "
               f"stance {100 * stance:.1f} % (mass {r.mass:.1f} kg from {r.mass_source})")
@@ -59,14 +48,14 @@ def test_vicon_moments_correlate_with_cgm24(vicon):
     Plug-in-Gait/CGM report internal moments with plantarflexor and knee extensor positive about
     the joint's X (flexion) axis: the same signs as gaitdyn's named columns.
     """
-    trial = Trial.from_c3d(shared_path("data", "c3d", VICON))
+    trial = gd.read_trial(shared_path("data", "c3d", VICON))
     (side, t0, off, _), = _stances(vicon)
-    k, s = side[0].lower(), side[0]
+    s = side.value[0]
     sel = (vicon.time >= t0) & (vicon.time <= off)
     frames = np.searchsorted(trial.time, vicon.time[sel])
-    for joint, ours_name, r_min in (("Ankle", "ankle_{k}_plantarflexion", 0.9), ("Knee", "knee_{k}_extension", 0.8)):
+    for joint, r_min in (("Ankle", 0.9), ("Knee", 0.8)):
         ref = trial.model_outputs[f"{s}{joint}Moment"][frames, 0] / 1000.0  # N mm/kg -> N m/kg
-        ours = vicon.columns[ours_name.format(k=k) + "_moment_Nm_per_kg"][sel]
+        ours = vicon.moment(joint.lower(), side, per_kg=True)[sel]
         ok = np.isfinite(ref)
         r = np.corrcoef(ours[ok], ref[ok])[0, 1]
         peak = ours[ok].max() - ref[ok].max()
@@ -76,8 +65,8 @@ def test_vicon_moments_correlate_with_cgm24(vicon):
 
 
 def test_opensim_round_trip_gives_the_same_moments(vicon, tmp_path):
-    paths = write_outputs(vicon, tmp_path / "out", plots=False)
-    again = compute_moments_opensim(paths["ik"], paths["grf"], paths["urdf"], mass=vicon.mass)
+    paths = vicon.save(tmp_path / "out")
+    again = gd.compute_moments_opensim(paths["ik"], paths["grf"], paths["urdf"], mass=vicon.mass)
     worst = 0.0
     for name, series in again.columns.items():
         if name.endswith("_moment_Nm"):
@@ -87,7 +76,7 @@ def test_opensim_round_trip_gives_the_same_moments(vicon, tmp_path):
 
 
 def test_outputs_are_complete_and_consistent(vicon, tmp_path):
-    paths = write_outputs(vicon, tmp_path / "out")
+    paths = write_result(vicon, tmp_path / "out")
     header = paths["moments"].read_text().splitlines()[0].split(",")
     assert "knee_l_extension_moment_Nm" in header and "ankle_l_plantarflexion_moment_Nm_per_kg" in header
     table = np.loadtxt(paths["moments"], delimiter=",", skiprows=1)
@@ -104,52 +93,57 @@ def test_outputs_are_complete_and_consistent(vicon, tmp_path):
 def test_winter_swing_knee_flexor_moment():
     """Winter's Table A.1, swing (no ground force): the late-swing knee flexor moment."""
     trial = read_winter_table(shared_path("data", "winter", "WinterTableA1.txt"))
-    r = compute_moments(trial, height=1.56, mass=55.7, sex="female", model="leg3", side="right",
-                        allow_no_plates=True)
+    r = gd.compute_moments(trial, gd.Subject(1.56, 55.7, "female"),
+                           gd.MomentsOptions(model="leg3", side="right", allow_no_plates=True))
     strike = min(e.time for e in r.events if e.label == "Foot Strike" and e.context == "Right")
     late = (r.time > strike - 0.15) & (r.time <= strike)
-    flexor = np.max(-r.columns["knee_r_extension_moment_Nm_per_kg"][late])
+    flexor = np.max(-r.moment("knee", "r", per_kg=True)[late])
     print(f"Winter: peak knee flexor moment in late swing {flexor:.3f} N m/kg (heel strike at {strike:.3f} s)")
     assert 0.1 <= flexor <= 0.5
-    knee = r.columns["knee_r_flexion_deg"]
+    knee = r.angle("knee", "r")
     assert 55 <= knee.max() <= 75  # peak swing knee flexion of normal walking
 
 
-def _cli(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "gaitdyn.cli", "moments", *args], cwd=cwd, capture_output=True,
-                          text=True)
+def _cli(capsys, *args):
+    """``gaitdyn moments ARGS`` in-process: (exit status, stdout, stderr)."""
+    status = main(["moments", *args])
+    out = capsys.readouterr()
+    return status, out.out, out.err
 
 
-def test_long_gaps_refused_then_processed_with_a_larger_max_gap(tmp_path):
+def test_long_gaps_refused_then_processed_with_a_larger_max_gap(tmp_path, capsys):
     path = shared_path("data", "c3d", "demotuBMC_Gait.c3d")
-    r = _cli(str(path), "--height", "1.7", "-o", "out", cwd=tmp_path)
-    assert r.returncode == 2
-    assert "RHEE" in r.stderr and "1.330 s" in r.stderr
+    status, _, err = _cli(capsys, str(path), "--height", "1.7", "-o", str(tmp_path / "out"))
+    assert status == 2
+    assert "RHEE" in err and "1.330 s" in err
     assert not (tmp_path / "out").exists()
-    r = _cli(str(path), "--height", "1.7", "--max-gap", "2", "-o", "out", "--no-plots", cwd=tmp_path)
-    assert r.returncode == 0, r.stderr
-    assert "skipped" in r.stdout and (tmp_path / "out" / "moments.csv").exists()
+    status, out, err = _cli(capsys, str(path), "--height", "1.7", "--max-gap", "2", "-o", str(tmp_path / "out"),
+                            "--no-plots")
+    assert status == 0, err
+    assert "skipped" in out and (tmp_path / "out" / "moments.csv").exists()
 
 
-def test_bad_inputs_give_one_clear_error(tmp_path):
+def test_bad_inputs_give_one_clear_error(tmp_path, capsys):
     not_c3d = tmp_path / "x.c3d"
     not_c3d.write_text("hello")
+    subject = gd.Subject(1.7, 70)
     with pytest.raises(FileFormatError):
-        compute_moments(not_c3d, height=1.7, mass=70)
+        gd.compute_moments(not_c3d, subject)
     good = shared_path("data", "c3d", VICON).read_bytes()
     cut = tmp_path / "cut.c3d"
     cut.write_bytes(good[: len(good) // 3])
     with pytest.raises(FileFormatError):
-        compute_moments(cut, height=1.7, mass=70)
-    trial = Trial.from_c3d(shared_path("data", "c3d", VICON))
+        gd.compute_moments(cut, subject)
+    trial = gd.read_trial(shared_path("data", "c3d", VICON))
     no_plates = type(trial)(**{**trial.__dict__, "forceplates": []})
     with pytest.raises(NoGaitCycleError, match="no force plate"):
-        compute_moments(no_plates)
+        gd.compute_moments(no_plates)
     with pytest.raises(MissingMarkerError, match="absent"):
-        compute_moments(trial, markers={"sides": {"Right": {"hip": "RGT", "knee": "RKNE", "ankle": "RANK",
-                                                            "heel": "RHEE", "toe": "RTOE"}}}, model="leg3")
+        gd.compute_moments(trial, options=gd.MomentsOptions(
+            markers={"sides": {"Right": {"hip": "RGT", "knee": "RKNE", "ankle": "RANK", "heel": "RHEE",
+                                         "toe": "RTOE"}}}, model="leg3"))
     unloaded = type(trial)(**{**trial.__dict__, "subject_mass": None, "forceplates": []})
     with pytest.raises(SubjectParameterError, match="mass"):
-        compute_moments(unloaded, allow_no_plates=True)
-    r = _cli(str(not_c3d), "--height", "1.7", "--mass", "70", "-o", "out", cwd=tmp_path)
-    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and not (tmp_path / "out").exists()
+        gd.compute_moments(unloaded, options=gd.MomentsOptions(allow_no_plates=True))
+    status, _, err = _cli(capsys, str(not_c3d), "--height", "1.7", "--mass", "70", "-o", str(tmp_path / "out"))
+    assert status == 2 and len(err.strip().splitlines()) == 1 and not (tmp_path / "out").exists()

@@ -92,10 +92,11 @@ def seed_figure_data(path, *, feedback=(5.0, 1.0), n: int = 101, **pipeline) -> 
     >>> d["fig09"]["r"] < -0.8  # doctest: +SKIP
     True
     """
-    from gaitdyn.mocap.trial import Trial
+    from gaitdyn.conventions import Side
+    from gaitdyn.mocap.readers import read_trial
 
     gait = recorded_cycle(path, **pipeline)
-    res, k = gait.moments, {"Right": "r", "Left": "l"}[gait.side]
+    res, k = gait.moments, Side.parse(gait.side).code
     t0, t1 = gait.t_start, gait.t_end
     time = res.time
     _, model = res.models["body7"]
@@ -124,7 +125,7 @@ def seed_figure_data(path, *, feedback=(5.0, 1.0), n: int = 101, **pipeline) -> 
     out["fig12"] = fig12
 
     model_m = cyc(res.columns[f"ankle_{k}_plantarflexion_moment_Nm_per_kg"])
-    ref_full = reference_ankle_moment(Trial.from_c3d(path), gait.side)
+    ref_full = reference_ankle_moment(read_trial(path), gait.side)
     ref = None if ref_full is None else cyc(ref_full)
     out["fig13"] = {"model_Nm_per_kg": model_m, "reference_Nm_per_kg": ref,
                     "error": None if ref is None else normalised_error(model_m, ref)}

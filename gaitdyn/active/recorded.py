@@ -18,10 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
+from gaitdyn.conventions import Side
 from gaitdyn.dynamics import ContactLoad, q_to_segments, segment_names
 from gaitdyn.errors import NoGaitCycleError
-
-_SIDE_KEY = {"Right": "r", "Left": "l"}
 
 
 def _hold_nan(x):
@@ -138,23 +137,18 @@ def recorded_cycle(source, *, side: str | None = None, cycle: int | None = None,
     res = source if isinstance(source, MomentsResult) else compute_moments(source, **pipeline)
     if "body7" not in res.models:
         raise NoGaitCycleError("the moments result has no body7 model: run compute_moments(model='body7')")
-    sides = [side] if side is not None else list(res.cycles)
+    sides = [Side.parse(side)] if side is not None else list(res.sides)
     chosen = None
     for s in sides:
-        rows = res.cycles.get(s, [])
-        if cycle is not None:
-            if cycle < len(rows):
-                chosen = (s, rows[cycle])
-                break
-            continue
-        ok = [r for r in rows if r[2]]
-        if ok:
-            chosen = (s, ok[0])
+        rows = res.cycles_of(s) if cycle is not None else res.cycles_of(s, on_plate=True)
+        pick = cycle or 0
+        if pick < len(rows):
+            chosen = rows[pick]
             break
     if chosen is None:
         raise NoGaitCycleError(f"no gait cycle{'' if cycle is None else f' #{cycle}'} with kinetics on side(s) "
                                f"{', '.join(sides)}: choose side= and cycle= from the result's cycles")
-    s, (t0, t1, _) = chosen
+    s, t0, t1 = chosen.side, chosen.start, chosen.end
     _, model = res.models["body7"]
     state = res.states["body7"]
     t = res.time
@@ -162,16 +156,17 @@ def recorded_cycle(source, *, side: str | None = None, cycle: int | None = None,
     root, ang = q_to_segments(model, state.q[sel])
     spline = make_interp_spline(t[sel], np.column_stack([root, ang]), k=5)
     loads = {}
-    for side_name, k in _SIDE_KEY.items():
-        if side_name not in res.loads:
+    for foot in Side:
+        if foot not in res.loads:
             continue
-        c = foot_contact(model, state.q, res.landmarks[side_name], res.loads[side_name], k)
+        k = foot.code
+        c = foot_contact(model, state.q, res.landmarks[foot], res.loads[foot], k)
         force = np.where(np.isfinite(c.force), c.force, 0.0)[sel]
         cop = _hold_nan(c.cop)[sel]
         moment = np.nan_to_num(np.asarray(c.moment, float))[sel]
         loads[k] = (force, cop, moment)
-    strikes = sorted((float(e.time), _SIDE_KEY[e.context]) for e in res.events
-                     if e.label == "Foot Strike" and e.context in _SIDE_KEY and t0 - 1e-6 <= e.time < t1 - 1e-6)
+    strikes = sorted((float(e.time), Side.parse(e.context).code) for e in res.events
+                     if e.label == "Foot Strike" and e.context in tuple(Side) and t0 - 1e-6 <= e.time < t1 - 1e-6)
     if not strikes or abs(strikes[0][0] - t0) > 1e-6:
-        strikes.insert(0, (float(t0), _SIDE_KEY[s]))
+        strikes.insert(0, (float(t0), s.code))
     return RecordedCycle(res, s, float(t0), float(t1), model, segment_names(model), strikes, spline, t[sel], loads)

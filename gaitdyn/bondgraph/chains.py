@@ -38,9 +38,8 @@ import numpy as np
 
 from gaitdyn.bondgraph.equations import MassMatrixEquations, _batch, _batches, _out
 from gaitdyn.bondgraph.graph import BondGraph, BondGraphError, TrigModulus
+from gaitdyn.conventions import GRAVITY as STANDARD_GRAVITY
 from gaitdyn.errors import ModelError
-
-STANDARD_GRAVITY = 9.80665
 
 
 @dataclass(frozen=True)

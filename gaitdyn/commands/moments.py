@@ -1,14 +1,19 @@
-"""``gaitdyn moments``: joint moments from a C3D trial, or from OpenSim coordinates and forces."""
+"""``gaitdyn moments``: joint moments from a motion-capture trial, or from OpenSim coordinates and forces."""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
+from pathlib import Path
 
 from gaitdyn.errors import SubjectParameterError
-from gaitdyn.io import OutputError
-from gaitdyn.moments.outputs import write_outputs
-from gaitdyn.moments.pipeline import MODELS, compute_moments, compute_moments_opensim
+from gaitdyn.io import OutputError, output_dir
+from gaitdyn.moments.options import MODELS, MomentsOptions, read_settings
+
+_DEFAULTS = {f.name: f.default for f in dataclasses.fields(MomentsOptions)}  # help text; numpy not imported
+#: The MomentsOptions fields a command-line flag sets (the flag's argparse dest is the field's name).
+OPTION_FLAGS = ("height", "mass", "sex", "table", "model", "markers", "side", "cutoff", "max_gap")
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -16,51 +21,90 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "moments",
         help="net joint moments, reactions and plots from motion capture",
         description="Example: gaitdyn moments walk.c3d --height 1.80 --mass 72.6 -o results/  |  "
+        "gaitdyn moments --settings results/settings.json -o again/  |  "
         "gaitdyn moments --ik ik.mot --grf grf.mot --urdf model.urdf --mass 72.6 -o results/",
     )
-    p.add_argument("trial", nargs="?", help="C3D file (markers and force plates)")
+    p.add_argument("trial", nargs="?", help="motion-capture file: C3D (markers and force plates) or TRC")
+    p.add_argument("--settings", help="a result's settings.json: rerun it (its input, unless a trial is given; "
+                   "options given here override it)")
     p.add_argument("--ik", help="OpenSim coordinates (.mot) of a gaitdyn body7 model (with --grf, --urdf)")
     p.add_argument("--grf", help="OpenSim ground reactions (.mot)")
     p.add_argument("--urdf", help="the body7 URDF the --ik coordinates belong to")
     p.add_argument("--height", type=float, help="stature in m (default: the file's PROCESSING:Height)")
     p.add_argument("--mass", type=float, help="body mass in kg (default: the file's, else estimated from the plates)")
-    p.add_argument("--sex", default="male", help="male or female (default male)")
-    p.add_argument("--table", default="de_leva", help="de_leva or dempster (default de_leva)")
-    p.add_argument("--model", default="body7", help=f"{' or '.join(MODELS)} (default body7)")
+    p.add_argument("--sex", help=f"male or female (default {_DEFAULTS['sex']})")
+    p.add_argument("--table", help=f"de_leva or dempster (default {_DEFAULTS['table']})")
+    p.add_argument("--model", help=f"{' or '.join(MODELS)} (default {_DEFAULTS['model']})")
     p.add_argument("--markers", help="marker-set preset (plug-in-gait, cgm2, winter) or a JSON map")
-    p.add_argument("--side", default="both", help="right, left or both (default both)")
-    p.add_argument("--cutoff", type=float, default=6.0, help="low-pass cutoff for markers and forces, Hz (default 6)")
-    p.add_argument("--max-gap", type=float, default=0.1, help="longest marker gap to fill, s (default 0.1)")
+    p.add_argument("--side", help=f"right, left or both (default {_DEFAULTS['side']})")
+    p.add_argument("--cutoff", type=float,
+                   help=f"low-pass cutoff for markers and forces, Hz (default {_DEFAULTS['cutoff']:g})")
+    p.add_argument("--max-gap", type=float, help=f"longest marker gap to fill, s (default {_DEFAULTS['max_gap']:g})")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--replay", action="store_true", help="also write replay.html (3-D replay in the browser)")
     p.add_argument("-o", "--output", required=True, help="output folder (created or replaced)")
     return p
 
 
-def run(args) -> int:
-    say = (lambda msg: print(msg, file=sys.stderr)) if sys.stderr.isatty() else (lambda msg: None)
+def options_from_args(args, base: MomentsOptions | None = None) -> MomentsOptions:
+    """The :class:`MomentsOptions` of a command line: ``base`` (default ones) with the flags given."""
+    given = {k: getattr(args, k) for k in OPTION_FLAGS if getattr(args, k) is not None}
+    return dataclasses.replace(base or MomentsOptions(), **given)
+
+
+def _compute(args, say):
+    """The result the command line asks for."""
+    from gaitdyn.moments.pipeline import compute_moments, compute_moments_opensim
+
     if args.ik or args.grf:
         if not (args.ik and args.grf and args.urdf and args.mass):
             raise SubjectParameterError("the OpenSim path needs --ik, --grf, --urdf and --mass")
         say("reading OpenSim files and running inverse dynamics ...")
-        result = compute_moments_opensim(args.ik, args.grf, args.urdf, mass=args.mass)
-    else:
-        if not args.trial:
-            raise SubjectParameterError("give a C3D trial, or --ik and --grf")
-        say(f"reading {args.trial}, cleaning, kinematics, inverse dynamics ...")
-        result = compute_moments(args.trial, height=args.height, mass=args.mass, sex=args.sex, table=args.table,
-                                 model=args.model, markers=args.markers, side=args.side, cutoff=args.cutoff,
-                                 max_gap=args.max_gap)
-    say("writing outputs ...")
-    try:
-        paths = write_outputs(result, args.output, plots=not args.no_plots)
-    except FileNotFoundError as exc:
-        raise OutputError(f"cannot write {args.output}: {exc}") from exc
-    if args.replay:
+        return compute_moments_opensim(args.ik, args.grf, args.urdf, mass=args.mass)
+    base, trial = None, args.trial
+    if args.settings:
+        settings = read_settings(args.settings)
+        base, trial = settings.options, trial or settings.input
+    if not trial:
+        raise SubjectParameterError("give a trial (C3D or TRC), --settings, or --ik and --grf")
+    say(f"reading {trial}, cleaning, kinematics, inverse dynamics ...")
+    return compute_moments(trial, options=options_from_args(args, base))
+
+
+def fill_folder(result, folder, *, plots: bool = True, replay: bool = False) -> dict[str, str]:
+    """Write the result's data files, then (as asked) its plots and replay, into the existing ``folder``."""
+    from gaitdyn.moments.outputs import write_files
+
+    folder = Path(folder)
+    written = write_files(result, folder)
+    if plots:
+        from gaitdyn.viz.moments_plots import plot_result
+
+        written.update(plot_result(result, folder))
+    if replay:
         from gaitdyn.viz import write_html
 
-        write_html(paths["trajectory"], paths["trajectory"].with_name("replay.html"))
-        paths["replay"] = paths["trajectory"].with_name("replay.html")
+        write_html(folder / written["trajectory"], folder / "replay.html")
+        written["replay"] = "replay.html"
+    return written
+
+
+def write_result(result, out, *, plots: bool = True, replay: bool = False) -> dict[str, Path]:
+    """:func:`fill_folder` into the folder ``out``, created or replaced whole, or not at all."""
+    out = Path(out)
+    try:
+        with output_dir(out) as tmp:
+            written = fill_folder(result, tmp, plots=plots, replay=replay)
+    except FileNotFoundError as exc:
+        raise OutputError(f"cannot write {out}: {exc}") from exc
+    return {k: out / v for k, v in written.items()}
+
+
+def run(args) -> int:
+    say = (lambda msg: print(msg, file=sys.stderr)) if sys.stderr.isatty() else (lambda msg: None)
+    result = _compute(args, say)
+    say("writing outputs ...")
+    paths = write_result(result, args.output, plots=not args.no_plots, replay=args.replay)
     for note in result.notes:
         print(note)
     for kind, path in paths.items():

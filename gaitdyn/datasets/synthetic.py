@@ -81,6 +81,7 @@ import pinocchio as pin
 from scipy.optimize import brentq, least_squares
 
 from gaitdyn.anthropometry.scaling import segment_parameters
+from gaitdyn.conventions import GRAVITY
 from gaitdyn.dynamics.batch import center_of_mass
 from gaitdyn.errors import InputShapeError, ModelError
 from gaitdyn.models.loading import load
@@ -88,7 +89,6 @@ from gaitdyn.models.subject import body7
 
 __all__ = ["SyntheticTrial", "generate_trial", "write_trial", "isb_to_lab", "lab_to_isb_matrix"]
 
-GRAVITY = 9.80665
 SIDES = ("r", "l")
 JOINTS = ("hip", "knee", "ankle")
 JOINT_ORDER = tuple(f"{j}_{s}" for s in SIDES for j in JOINTS)

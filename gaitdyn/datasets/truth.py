@@ -6,8 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-#: Pinocchio's tau -> gaitdyn's clinically named moment: joint, (positive direction, sign).
-CLINICAL = {"hip": ("extension", -1.0), "knee": ("extension", 1.0), "ankle": ("plantarflexion", -1.0)}
+from gaitdyn.conventions import MOMENT_SIGNS
 
 
 def read_truth(path) -> dict[str, np.ndarray]:
@@ -43,15 +42,12 @@ def recovery_errors(result, truth: dict) -> dict[str, float]:
         ``{"hip_r": %, "knee_r": %, ...}``.
     """
     out: dict[str, float] = {}
-    for side in result.sides:
-        k = side[0].lower()
-        for t0, t1, on_plate in result.cycles[side]:
-            if not on_plate:
-                continue
-            sel = (result.time >= t0) & (result.time <= t1)
-            for joint, (word, sign) in CLINICAL.items():
+    for cyc in result.cycles:
+        if cyc.on_plate:
+            k, sel = cyc.side.code, cyc.mask(result.time)
+            for joint, (_, sign) in MOMENT_SIGNS.items():
                 true = sign * np.interp(result.time[sel], truth["time_s"], truth[f"{joint}_{k}_tau_Nm"])
-                est = result.columns[f"{joint}_{k}_{word}_moment_Nm"][sel]
+                est = result.moment(joint, cyc.side)[sel]
                 err = 100 * float(np.sqrt(np.mean((est - true) ** 2)) / np.abs(true).max())
                 out[f"{joint}_{k}"] = max(out.get(f"{joint}_{k}", 0.0), err)
     return out

@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from gaitdyn.conventions import MOMENT_SIGNS, parse_joint
 from gaitdyn.dynamics._planar import PLANAR, as_frames, planar_structure
 from gaitdyn.dynamics.contacts import ContactLoad, resolve_contact
 from gaitdyn.errors import InputShapeError
@@ -329,7 +330,7 @@ def clinical_moments(result: InverseDynamicsResult, *, body_mass: float | None =
     >>> {k: round(float(x[0]), 6) for k, x in clinical_moments(r).items()}
     {'hip_r_extension_moment_Nm': 5.0, 'knee_r_extension_moment_Nm': -5.0, 'ankle_r_plantarflexion_moment_Nm': 5.0}
     """
-    signs = {"hip": ("extension", -1.0), "knee": ("extension", 1.0), "ankle": ("plantarflexion", -1.0)}
+    signs = MOMENT_SIGNS
     out: dict[str, np.ndarray] = {}
     root_seg = result.segment_names[0] if result.segment_names else ""
     series = []
@@ -337,7 +338,7 @@ def clinical_moments(result: InverseDynamicsResult, *, body_mass: float | None =
         series.append(("hip" + root_seg[len("thigh"):], result.residual[:, 2]))
     series += list(zip(result.joint_names, result.moments.T, strict=True))
     for name, tau in series:
-        kind = name.split("_")[0]
+        kind = parse_joint(name)[0]
         if kind not in signs:
             continue
         label, sign = signs[kind]

@@ -35,40 +35,15 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitdyn.conventions import Side
 from gaitdyn.errors import FileFormatError
 from gaitdyn.mocap.filters import resample_to_points
+from gaitdyn.mocap.labels import LENGTH_UNITS, unique_labels
 from gaitdyn.mocap.trial import Event, ForcePlate, Trial, centre_of_pressure
 
 __all__ = ["read_c3d", "unique_labels", "LENGTH_UNITS"]
 
-#: Metres per unit of length strings found in C3D files.
-LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "dm": 0.1, "in": 0.0254}
 _SHORT_EVENTS = {"HS": "Foot Strike", "FS": "Foot Strike", "TO": "Foot Off", "FO": "Foot Off"}
-_SIDES = {"L": "Left", "R": "Right"}
-
-
-def unique_labels(labels, *, prefix: str = "POINT") -> list[str]:
-    """Strip labels, name empty ones ``<prefix><i>`` and suffix repeats with ``_2``, ``_3`` ….
-
-    Examples
-    --------
-    >>> unique_labels(["RKNE", "RANK", "RKNE", " ", "RKNE"])
-    ['RKNE', 'RANK', 'RKNE_2', 'POINT4', 'RKNE_3']
-    """
-    out: list[str] = []
-    seen: dict[str, int] = {}
-    taken = set()
-    for i, lab in enumerate(labels):
-        lab = str(lab).strip() or f"{prefix}{i + 1}"
-        if lab in taken:
-            k = seen.get(lab, 1) + 1
-            while f"{lab}_{k}" in taken:
-                k += 1
-            seen[lab] = k
-            lab = f"{lab}_{k}"
-        taken.add(lab)
-        out.append(lab)
-    return out
 
 
 def _param(params, group, name, default=None):
@@ -144,7 +119,7 @@ def _events(params) -> list[Event]:
         lab = labels[i].strip() if i < len(labels) else ""
         m = re.fullmatch(r"([LR])(HS|FS|TO|FO)", ctx.upper())
         if not lab and m:
-            ctx, lab = _SIDES[m.group(1)], _SHORT_EVENTS[m.group(2)]
+            ctx, lab = Side.parse(m.group(1)).value, _SHORT_EVENTS[m.group(2)]
         events.append(Event(lab, ctx, float(seconds[i])))
     return sorted(events, key=lambda e: e.time)
 
@@ -214,9 +189,32 @@ def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
     >>> trial.forceplates[0].force.shape == (trial.n_frames, 3)  # doctest: +SKIP
     True
     """
+    path = Path(path)
+    c = _open(path)
+    params, header = c["parameters"], c["header"]
+    rate = float(header["points"]["frame_rate"])
+    first = int(header["points"]["first_frame"])
+    pts = np.asarray(c["data"]["points"], float)
+    n = pts.shape[2]
+    markers, outputs, output_units = _points(path, params, pts)
+    analogs, analog_units, analog_rate, channel_units = _analogs(params, header, c["data"]["analogs"])
+    ratio = analog_rate / rate if analog_rate else 1
+    mean_pos = _mean_position(markers)
+    plates = [_plate(pl, k, params, channel_units, mean_pos, ratio, n, cop_threshold, path)
+              for k, pl in enumerate(c["data"].get("platform", []))]
+    mass, height = _subject(params)
+    return Trial(
+        markers=markers, point_rate=rate, time=(first + np.arange(n)) / rate, analogs=analogs,
+        analog_rate=analog_rate, forceplates=plates, events=_events(params), subject_mass=mass,
+        subject_height=height, source=path, lab_to_isb=None, analog_units=analog_units, model_outputs=outputs,
+        model_output_units=output_units, parameters=_processing(params),
+    )
+
+
+def _open(path: Path):
+    """ezc3d's reading of the file (plates extracted), checked against the header for truncation."""
     import ezc3d
 
-    path = Path(path)
     n_header = _check_magic(path)
     try:
         c = ezc3d.c3d(str(path), extract_forceplat_data=True)
@@ -226,85 +224,73 @@ def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
         except Exception:
             raise FileFormatError(f"{path}: cannot be read as C3D ({exc})") from exc
         raise FileFormatError(f"{path}: force platforms cannot be read ({exc})") from exc
-    params, header = c["parameters"], c["header"]
-    rate = float(header["points"]["frame_rate"])
-    first = int(header["points"]["first_frame"])
-    n_expected = int(header["points"]["last_frame"]) - first + 1
-    pts = np.asarray(c["data"]["points"], float)
-    n = pts.shape[2]
+    header = c["header"]
+    n_expected = int(header["points"]["last_frame"]) - int(header["points"]["first_frame"]) + 1
     if n_header is not None:  # ezc3d rewrites its header to the frames it could read
         n_expected = max(n_expected, n_header)
-    _check_size(path, params, header, n_expected)
+    _check_size(path, c["parameters"], header, n_expected)
+    n = np.asarray(c["data"]["points"]).shape[2]
     if n < n_expected:
-        raise FileFormatError(
-            f"{path}: truncated: {n} of {n_expected} frames could be read; re-export the file"
-        )
-    used = pts.shape[1]
-    labels = unique_labels(_all_labels(params, "POINT", used))
+        raise FileFormatError(f"{path}: truncated: {n} of {n_expected} frames could be read; re-export the file")
+    return c
+
+
+def _points(path: Path, params, pts: np.ndarray):
+    """Markers (m) and the model outputs stored as points (file units) with their units."""
+    labels = unique_labels(_all_labels(params, "POINT", pts.shape[1]))
     unit = str((_param(params, "POINT", "UNITS", ["mm"]) or ["mm"])[0]).strip() or "mm"
     if unit not in LENGTH_UNITS:
         raise FileFormatError(f"{path}: POINT:UNITS {unit!r} is not a length unit")
-    scale = LENGTH_UNITS[unit]
-    outputs = {}
     output_units = {}
     for group, ukey in (("ANGLES", "ANGLE_UNITS"), ("FORCES", "FORCE_UNITS"),
                         ("MOMENTS", "MOMENT_UNITS"), ("POWERS", "POWER_UNITS")):
-        names = {str(s).strip() for s in (_param(params, "POINT", group, []) or [])}
         u = str((_param(params, "POINT", ukey, [""]) or [""])[0]).strip()
-        for lab in names:
-            output_units[lab] = u
-    markers = {}
+        output_units.update({str(s).strip(): u for s in (_param(params, "POINT", group, []) or [])})
     xyz = pts[:3].transpose(1, 2, 0)  # (labels, N, 3)
-    for i, lab in enumerate(labels):
-        if lab in output_units:
-            outputs[lab] = xyz[i].copy()
-        else:
-            markers[lab] = xyz[i] * scale
-    output_units = {k: v for k, v in output_units.items() if k in outputs}
-    time = (first + np.arange(n)) / rate
+    outputs = {lab: xyz[i].copy() for i, lab in enumerate(labels) if lab in output_units}
+    markers = {lab: xyz[i] * LENGTH_UNITS[unit] for i, lab in enumerate(labels) if lab not in output_units}
+    return markers, outputs, {k: v for k, v in output_units.items() if k in outputs}
 
-    analogs, analog_units, analog_rate = {}, {}, None
-    an = np.asarray(c["data"]["analogs"], float)
-    ratio = 1
-    if an.size:
-        analog_rate = float(header["analogs"]["frame_rate"])
-        ratio = analog_rate / rate
-        an = an[0]
-        alabels = unique_labels(_all_labels(params, "ANALOG", an.shape[0]), prefix="ANALOG")
-        aunits = list(_param(params, "ANALOG", "UNITS", []) or [])
-        aunits += [""] * (len(alabels) - len(aunits))
-        analogs = {lab: an[i] for i, lab in enumerate(alabels)}
-        analog_units = {lab: str(aunits[i]).strip() for i, lab in enumerate(alabels)}
-    else:
-        aunits = []
 
-    finite = np.concatenate([m for m in markers.values()] or [np.zeros((0, 3))])
+def _analogs(params, header, data):
+    """Analog channels by unique label, their units, the analog rate (None without analogs) and the
+    unit of every channel in file order (what the plates' channel numbers index)."""
+    an = np.asarray(data, float)
+    if not an.size:
+        return {}, {}, None, []
+    an = an[0]
+    labels = unique_labels(_all_labels(params, "ANALOG", an.shape[0]), prefix="ANALOG")
+    units = [str(u).strip() for u in (_param(params, "ANALOG", "UNITS", []) or [])]
+    units += [""] * (len(labels) - len(units))
+    return ({lab: an[i] for i, lab in enumerate(labels)}, {lab: units[i] for i, lab in enumerate(labels)},
+            float(header["analogs"]["frame_rate"]), units)
+
+
+def _mean_position(markers: dict):
+    """Mean of every seen marker sample (m), None when no marker is ever seen."""
+    finite = np.concatenate(list(markers.values()) or [np.zeros((0, 3))])
     finite = finite[np.isfinite(finite).all(axis=1)]
-    mean_pos = finite.mean(axis=0) if len(finite) else None
-    plates = [
-        _plate(pl, k, params, [str(u).strip() for u in aunits], mean_pos, ratio, n,
-               cop_threshold, path)
-        for k, pl in enumerate(c["data"].get("platform", []))
-    ]
+    return finite.mean(axis=0) if len(finite) else None
 
-    mass = _param(params, "PROCESSING", "Bodymass")
-    height = _param(params, "PROCESSING", "Height")
-    mass = float(np.ravel(mass)[0]) if mass is not None and np.size(mass) else None
-    height = float(np.ravel(height)[0]) if height is not None and np.size(height) else None
+
+def _scalar(params, group, name):
+    value = _param(params, group, name)
+    return float(np.ravel(value)[0]) if value is not None and np.size(value) else None
+
+
+def _subject(params) -> tuple[float | None, float | None]:
+    """PROCESSING:Bodymass (kg) and Height (mm when > 3, else m); None when absent or not positive."""
+    mass, height = _scalar(params, "PROCESSING", "Bodymass"), _scalar(params, "PROCESSING", "Height")
     if height is not None and height > 3.0:
         height /= 1000.0
-    if mass is not None and mass <= 0:
-        mass = None
-    if height is not None and height <= 0:
-        height = None
+    return (mass if mass is not None and mass > 0 else None), (height if height is not None and height > 0 else None)
+
+
+def _processing(params) -> dict:
+    """Every scalar PROCESSING value, in the file's units."""
     extra = {}
     for key, val in (params.get("PROCESSING") or {}).items():
         v = val.get("value") if isinstance(val, dict) else None
         if v is not None and np.size(v) == 1 and not isinstance(v, list):
             extra[key] = float(np.ravel(v)[0])
-    return Trial(
-        markers=markers, point_rate=rate, time=time, analogs=analogs, analog_rate=analog_rate,
-        forceplates=plates, events=_events(params), subject_mass=mass, subject_height=height,
-        source=path, lab_to_isb=None, analog_units=analog_units, model_outputs=outputs,
-        model_output_units=output_units, parameters=extra,
-    )
+    return extra

@@ -176,6 +176,8 @@ def clinical_from_pinocchio(q):
 def segment_lengths(lm, *, side="Right"):
     """Sagittal lengths (m) per frame of thigh (hip–knee), shank (knee–ankle), foot (heel–toe).
 
+    The planar projection, not a segment's length (see :func:`gaitdyn.moments.planar.landmark_geometry`).
+
     Examples
     --------
     >>> import numpy as np

@@ -3,7 +3,8 @@
 OpenSim's ground frame is already X forward, Y up, Z right, so nothing is rotated here. Numbers
 are written with 17 significant digits (``%.17g``): written-then-read values are bit-identical.
 
-OpenSim gait-model coordinates (gait2392/Rajagopal) and their clinical meaning:
+OpenSim gait-model coordinates (gait2392/Rajagopal) and their clinical meaning
+(:data:`gaitdyn.conventions.OPENSIM_TO_CLINICAL`):
 
 =================  ========================  =====  ==========================================
 OpenSim            clinical                  sign   note
@@ -26,7 +27,10 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitdyn.conventions import OPENSIM_TO_CLINICAL
 from gaitdyn.errors import FileFormatError, InputShapeError
+from gaitdyn.io import atomic_write
+from gaitdyn.mocap.labels import LENGTH_UNITS, unique_labels
 from gaitdyn.mocap.trial import ForcePlate
 
 __all__ = [
@@ -35,18 +39,6 @@ __all__ = [
     "moment_columns",
 ]
 
-#: OpenSim coordinate → (clinical name, sign): clinical = sign × OpenSim.
-OPENSIM_TO_CLINICAL = {
-    "pelvis_tilt": ("pelvis_anterior_tilt", -1.0),
-    "pelvis_tx": ("pelvis_forward", 1.0),
-    "pelvis_ty": ("pelvis_up", 1.0),
-    "hip_flexion_r": ("hip_flexion_r", 1.0),
-    "hip_flexion_l": ("hip_flexion_l", 1.0),
-    "knee_angle_r": ("knee_flexion_r", -1.0),
-    "knee_angle_l": ("knee_flexion_l", -1.0),
-    "ankle_angle_r": ("ankle_dorsiflexion_r", 1.0),
-    "ankle_angle_l": ("ankle_dorsiflexion_l", 1.0),
-}
 _TRANSLATION = re.compile(r"(_t[xyz]$)|(^pelvis_t)")
 _NON_ANGLE = re.compile(r"(force|torque|moment|_p[xyz]$|_v[xyz]$|_t[xyz]$|_tx|_ty|_tz)")
 
@@ -185,7 +177,8 @@ def write_sto(path, table: Table, *, in_degrees=None):
     lines += ["endheader", "\t".join(["time", *table.columns])]
     buf = io.StringIO()
     np.savetxt(buf, np.column_stack([time, data]), fmt="%.17g", delimiter="\t")
-    Path(path).write_text("\n".join(lines) + "\n" + buf.getvalue())
+    with atomic_write(path) as fh:
+        fh.write("\n".join(lines) + "\n" + buf.getvalue())
 
 
 write_mot = write_sto
@@ -207,8 +200,6 @@ def read_trc(path):
     --------
     >>> markers, time, header = read_trc("walk.trc")  # doctest: +SKIP
     """
-    from gaitdyn.mocap.c3d import LENGTH_UNITS, unique_labels
-
     path = Path(path)
     try:
         lines = path.read_text().splitlines()
@@ -254,8 +245,6 @@ def write_trc(path, markers, time, *, rate=None, units="m"):
     >>> read_trc(p)[0]["RHEE"].tolist()
     [[0.1, 0.2, 0.3]]
     """
-    from gaitdyn.mocap.c3d import LENGTH_UNITS
-
     time = np.asarray(time, float)
     n = len(time)
     if rate is None:
@@ -280,7 +269,8 @@ def write_trc(path, markers, time, *, rate=None, units="m"):
     txt[np.isnan(vals)] = ""
     frames = np.char.mod("%d", np.arange(1, n + 1))[:, None]
     rows = ["\t".join(r) for r in np.column_stack([frames, txt])]
-    Path(path).write_text("\n".join(head + rows) + "\n")
+    with atomic_write(path) as fh:
+        fh.write("\n".join(head + rows) + "\n")
 
 
 def _prefix(i):

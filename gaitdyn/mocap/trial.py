@@ -1,8 +1,9 @@
 """The :class:`Trial` container: markers, analogs, force plates and events of one recording.
 
 Units are SI throughout (m, s, N, N·m, kg). Time is on the first axis of every array. A trial read
-from a file stays in that file's laboratory axes (``lab_to_isb is None``) until
-:meth:`Trial.to_isb` rotates it into ISB axes (X forward, Y up, Z right).
+from a file (:func:`gaitdyn.mocap.readers.read_trial`; the readers import this module, never the
+reverse) stays in that file's laboratory axes (``lab_to_isb is None``) until :meth:`Trial.to_isb`
+rotates it into ISB axes (X forward, Y up, Z right).
 """
 
 from __future__ import annotations
@@ -229,34 +230,6 @@ class Trial:
     def labels(self) -> list[str]:
         """Marker labels in file order."""
         return list(self.markers)
-
-    @classmethod
-    def from_c3d(cls, path, *, cop_threshold: float = 20.0) -> Trial:
-        """Read a C3D file (see :func:`gaitdyn.mocap.c3d.read_c3d`).
-
-        Examples
-        --------
-        >>> trial = Trial.from_c3d("walk.c3d")  # doctest: +SKIP
-        >>> trial.markers["RHEE"].shape  # doctest: +SKIP
-        (493, 3)
-        """
-        from gaitdyn.mocap.c3d import read_c3d
-
-        return read_c3d(path, cop_threshold=cop_threshold)
-
-    @classmethod
-    def from_trc(cls, path) -> Trial:
-        """Read an OpenSim TRC marker file (see :func:`gaitdyn.mocap.opensim.read_trc`).
-
-        Examples
-        --------
-        >>> trial = Trial.from_trc("walk.trc")  # doctest: +SKIP
-        """
-        from gaitdyn.mocap.opensim import read_trc
-
-        markers, time, header = read_trc(path)
-        rate = float(header.get("DataRate", 1.0 / np.median(np.diff(time)) if len(time) > 1 else 1))
-        return cls(markers=markers, point_rate=rate, time=time, source=Path(path))
 
     def to_isb(self, mapping=None, *, markers=None) -> Trial:
         """Return the trial rotated into ISB axes (see :func:`gaitdyn.mocap.frames.lab_to_isb`).

@@ -9,6 +9,7 @@ from typing import NamedTuple
 
 import pinocchio as pin
 
+from gaitdyn.conventions import GRAVITY_VECTOR
 from gaitdyn.errors import ModelError
 from gaitdyn.models.safe_xml import check_urdf_text
 
@@ -31,7 +32,7 @@ def _urdf_text(urdf: str | os.PathLike) -> str:
     return path.read_text()
 
 
-def load(urdf: str | os.PathLike, *, gravity=(0.0, -9.80665, 0.0)) -> LoadedModel:
+def load(urdf: str | os.PathLike, *, gravity=GRAVITY_VECTOR) -> LoadedModel:
     """Build Pinocchio's model, data and visual geometry from URDF text or a URDF file.
 
     Parameters
@@ -39,7 +40,7 @@ def load(urdf: str | os.PathLike, *, gravity=(0.0, -9.80665, 0.0)) -> LoadedMode
     urdf : str or path-like
         URDF text (starting with ``<``) or the path of a ``.urdf`` file.
     gravity : sequence of 3 float, keyword-only
-        Gravity in the world frame, m/s^2 (ISB: Y up, so ``(0, -9.80665, 0)``).
+        Gravity in the world frame, m/s^2 (default :data:`gaitdyn.conventions.GRAVITY_VECTOR`, ISB: Y up).
 
     Returns
     -------

@@ -1,4 +1,4 @@
-"""Write a :class:`~gaitdyn.moments.pipeline.MomentsResult` as files, all at once or not at all.
+"""Write a :class:`~gaitdyn.moments.result.MomentsResult` as data files, all at once or not at all.
 
 The output folder holds
 
@@ -16,8 +16,14 @@ The output folder holds
     subject-scaled model: ``gaitdyn moments --ik ik.mot --grf grf.mot --urdf model.urdf`` reproduces the moments;
 ``trajectory.npz``
     the replay's input (:mod:`gaitdyn.trajectory`);
-``angles.png``, ``moments.png``, ``grf.png``
-    the curves over the gait cycle.
+``settings.json``
+    how the result was made (:func:`gaitdyn.moments.options.write_settings`): ``gaitdyn moments
+    --settings settings.json`` reruns it.
+
+Only data files: the plots of a result (``angles.png``, ``moments.png``, ``grf.png``) are drawn by
+:func:`gaitdyn.viz.moments_plots.plot_result`, which the ``gaitdyn moments`` command calls into the
+same folder (:func:`write_files` writes into a folder the caller holds, :func:`write_outputs` makes
+the folder itself, whole or not at all).
 """
 
 from __future__ import annotations
@@ -26,145 +32,147 @@ from pathlib import Path
 
 import numpy as np
 
-from gaitdyn.io import output_dir
+from gaitdyn.conventions import OPENSIM_COORDINATES, Side, parse_column, parse_joint
+from gaitdyn.dynamics import q_to_segments
+from gaitdyn.io import atomic_write, output_dir
 from gaitdyn.mocap.events import normalise_cycle
 from gaitdyn.mocap.opensim import Table, write_sto
+from gaitdyn.moments.options import SETTINGS_FILE, write_settings
 from gaitdyn.trajectory import Trajectory
 
-_KINETIC = ("moment", "reaction", "grf_", "cop_")
-#: gaitdyn joint -> OpenSim gait-model coordinate (same positive direction as Pinocchio's q).
-OPENSIM_COORDINATES = {"hip": "hip_flexion", "knee": "knee_angle", "ankle": "ankle_angle"}
+__all__ = ["cycle_curves", "write_files", "write_outputs"]
 
 
 def _is_kinetic(name: str) -> bool:
-    return any(k in name for k in _KINETIC)
+    """Moments, reactions and ground loads: only over cycles whose stance is on a plate."""
+    col = parse_column(name)
+    return col.subject in ("grf", "cop") or "moment" in col.quantity or col.quantity.startswith("reaction")
 
 
 def cycle_curves(result) -> dict[str, dict[str, np.ndarray]]:
     """Each column over each of its side's cycles: ``{column: {side: (n_cycles, 101)}}``."""
     out: dict[str, dict[str, np.ndarray]] = {}
-    for side in result.sides:
-        k = side[0].lower()
-        cycles = result.cycles.get(side, [])
-        for name, series in result.columns.items():
-            if name.split("_")[1] != k:
-                continue
-            rows = [normalise_cycle(result.time, series, t0, t1) for t0, t1, ok in cycles
-                    if ok or not _is_kinetic(name)]
-            if rows:
-                out.setdefault(name, {})[side] = np.array(rows)
+    for name, series in result.columns.items():
+        side = parse_column(name).side
+        if side not in result.sides:
+            continue
+        kinetic = _is_kinetic(name)
+        rows = [normalise_cycle(result.time, series, c.start, c.end) for c in result.cycles_of(side)
+                if c.on_plate or not kinetic]
+        if rows:
+            out.setdefault(name, {})[side] = np.array(rows)
     return out
 
 
 def _write_csv(path: Path, header: list[str], rows: np.ndarray) -> None:
-    """CSV with 17 significant digits (a float64 round trip is exact)."""
-    np.savetxt(path, rows, delimiter=",", fmt="%.17g", header=",".join(header), comments="")
+    """CSV with 17 significant digits (a float64 round trip is exact), written atomically."""
+    with atomic_write(path) as fh:
+        np.savetxt(fh, rows, delimiter=",", fmt="%.17g", header=",".join(header), comments="")
 
 
-def _opensim_tables(result):
-    """ik.mot and grf.mot tables (body7 or one leg3 per side) and the moments table."""
-    name, (urdf, model) = next(iter(result.models.items()))
-    state = result.states[name]
-    from gaitdyn.dynamics import q_to_segments
+def _model_sides(model) -> list:
+    """The legs a model carries (it has their ``foot_<s>`` frame)."""
+    return [s for s in Side if model.existFrame(f"foot_{s.code}")]
 
+
+def _ik_table(result, model, state) -> Table:
     root, angles = q_to_segments(model, state.q)
     cols, data = ["pelvis_tilt", "pelvis_tx", "pelvis_ty"], [np.rad2deg(angles[:, 0]), root[:, 0], root[:, 1]]
     for j in range(2, model.njoints):
-        joint, side = model.names[j].split("_")
-        cols.append(f"{OPENSIM_COORDINATES[joint]}_{side}")
+        joint, side = parse_joint(model.names[j])
+        cols.append(f"{OPENSIM_COORDINATES[joint]}_{side.code}")
         data.append(np.rad2deg(state.q[:, model.idx_qs[j]]))
-    ik = Table(cols, result.time, np.column_stack(data), {"inDegrees": "yes"}, "ik")
-    grf_cols, grf_data = [], []
-    for i, (side, loads) in enumerate(result.loads.items()):
+    return Table(cols, result.time, np.column_stack(data), {"inDegrees": "yes"}, "ik")
+
+
+def _grf_table(result, sides) -> Table:
+    """Each model foot's ground reaction at the model's centre of pressure, in OpenSim's layout."""
+    cols, data = [], []
+    for i, side in enumerate(sides):
         pre = "" if i == 0 else f"{i}_"
-        cop = result.model_cops[side]
-        for stem, arr in (("ground_force_v", loads.force), ("ground_force_p", cop)):
-            grf_cols += [f"{pre}{side[0].lower()}_{stem}{a}" for a in "xyz"]
-            grf_data.append(np.nan_to_num(arr))
-    for i, (side, loads) in enumerate(result.loads.items()):
+        for stem, arr in (("ground_force_v", result.loads[side].force), ("ground_force_p", result.model_cops[side])):
+            cols += [f"{pre}{side.code}_{stem}{a}" for a in "xyz"]
+            data.append(np.nan_to_num(arr))
+    for i, side in enumerate(sides):
         pre = "" if i == 0 else f"{i}_"
-        grf_cols += [f"{pre}{side[0].lower()}_ground_torque_{a}" for a in "xyz"]
-        grf_data.append(loads.free_moment)
-    grf = Table(grf_cols, result.time, np.column_stack(grf_data), {"inDegrees": "no"}, "grf")
-    mom_cols, mom_data = [], []
+        cols += [f"{pre}{side.code}_ground_torque_{a}" for a in "xyz"]
+        data.append(result.loads[side].free_moment)
+    return Table(cols, result.time, np.column_stack(data), {"inDegrees": "no"}, "grf")
+
+
+def _moments_table(result) -> Table:
+    """Every model's joint moments as OpenSim generalized forces (a leg3's hip: the root's Mz)."""
+    cols, data = [], []
     for res in result.inverse.values():
         for j, jn in enumerate(res.joint_names):
-            joint, side = jn.split("_")
-            mom_cols.append(f"{OPENSIM_COORDINATES[joint]}_{side}_moment")
-            mom_data.append(res.moments[:, j])
-        if res.segment_names[0].startswith("thigh"):  # leg3: the hip moment is the root's Mz
-            mom_cols.append(f"hip_flexion_{res.segment_names[0][-1]}_moment")
-            mom_data.append(res.residual[:, 2])
-    moments = Table(mom_cols, result.time, np.column_stack(mom_data), {"inDegrees": "no"}, "inverse_dynamics")
-    return ik, grf, moments, urdf
+            joint, side = parse_joint(jn)
+            cols.append(f"{OPENSIM_COORDINATES[joint]}_{side.code}_moment")
+            data.append(res.moments[:, j])
+        root = res.segment_names[0]
+        if root.startswith("thigh"):  # leg3: the hip moment is the root's Mz
+            side = parse_joint(root)[1]
+            cols.append(f"{OPENSIM_COORDINATES['hip']}_{side.code}_moment")
+            data.append(res.residual[:, 2])
+    return Table(cols, result.time, np.column_stack(data), {"inDegrees": "no"}, "inverse_dynamics")
 
 
-def write_outputs(result, out: str | Path, *, plots: bool = True) -> dict[str, Path]:
-    """Write every output file into ``out`` (replaced whole; nothing written on failure).
+def _cycles_table(curves) -> tuple[list[str], np.ndarray]:
+    header, cols = ["percent"], [np.linspace(0, 100, 101)]
+    for name, sides in curves.items():
+        (arr,) = sides.values()  # a column belongs to one side
+        header += [f"{name}_mean", f"{name}_sd"]
+        cols += [arr.mean(axis=0), arr.std(axis=0, ddof=1) if len(arr) > 1 else np.zeros(101)]
+    return header, np.column_stack(cols)
+
+
+def write_files(result, folder) -> dict[str, str]:
+    """Write every data file of ``result`` into the existing ``folder``; return their names by kind.
+
+    Kinds: ``moments``, ``cycles``, ``sto``, ``urdf``, ``trajectory``, ``ik`` and ``grf`` (a
+    whole-body model only) and ``settings`` (a result that knows its options).
+    """
+    folder = Path(folder)
+    names = list(result.columns)
+    _write_csv(folder / "moments.csv", ["time_s", *names],
+               np.column_stack([result.time] + [result.columns[n] for n in names]))
+    _write_csv(folder / "cycles.csv", *_cycles_table(cycle_curves(result)))
+    written = {"moments": "moments.csv", "cycles": "cycles.csv", "sto": "moments.sto", "urdf": "model.urdf",
+               "trajectory": "trajectory.npz"}
+    write_sto(folder / "moments.sto", _moments_table(result))
+    name = next(iter(result.states))
+    urdf, model = result.models[name]
+    legs = _model_sides(model)
+    if len(legs) == 2:  # a whole-body model: OpenSim's coordinates and ground reactions reproduce it
+        write_sto(folder / "ik.mot", _ik_table(result, model, result.states[name]))
+        write_sto(folder / "grf.mot", _grf_table(result, legs))
+        written.update(ik="ik.mot", grf="grf.mot")
+    with atomic_write(folder / "model.urdf") as fh:
+        fh.write(urdf)
+    forces = {f"foot_{s.code}": np.where(result.loads[s].loaded[:, None], result.loads[s].force, np.nan)
+              for s in legs}
+    cops = {f"foot_{s.code}": result.model_cops[s] for s in legs}
+    Trajectory(urdf, result.time, result.states[name].q, forces, cops).save(folder / "trajectory.npz")
+    if result.options is not None:
+        write_settings(folder, result.options, result.source)
+        written["settings"] = SETTINGS_FILE
+    return written
+
+
+def write_outputs(result, out: str | Path) -> dict[str, Path]:
+    """Write every data file into the folder ``out`` (created or replaced whole; nothing on failure).
 
     Returns
     -------
     dict of str to Path
-        What was written, by kind (``moments``, ``cycles``, ``sto``, ``ik``, ``grf``, ``urdf``,
-        ``trajectory``, and the plots).
+        What was written, by kind (see :func:`write_files`).
+
+    Examples
+    --------
+    >>> paths = write_outputs(result, "results")  # doctest: +SKIP
+    >>> paths["moments"].name  # doctest: +SKIP
+    'moments.csv'
     """
     out = Path(out)
-    curves = cycle_curves(result)
     with output_dir(out) as tmp:
-        names = list(result.columns)
-        _write_csv(tmp / "moments.csv", ["time_s", *names],
-                   np.column_stack([result.time] + [result.columns[n] for n in names]))
-        header, cols = ["percent"], [np.linspace(0, 100, 101)]
-        for name, sides in curves.items():
-            (arr,) = sides.values()  # a column belongs to one side
-            header += [f"{name}_mean", f"{name}_sd"]
-            cols += [arr.mean(axis=0), arr.std(axis=0, ddof=1) if len(arr) > 1 else np.zeros(101)]
-        _write_csv(tmp / "cycles.csv", header, np.column_stack(cols))
-        ik, grf, moments, urdf = _opensim_tables(result)
-        write_sto(tmp / "moments.sto", moments)
-        if "body7" in result.models:
-            write_sto(tmp / "ik.mot", ik)
-            write_sto(tmp / "grf.mot", grf)
-        (tmp / "model.urdf").write_text(urdf)
-        name = next(iter(result.states))
-        forces = {f"foot_{s[0].lower()}": np.where(result.loads[s].loaded[:, None], result.loads[s].force, np.nan)
-                  for s in result.loads}
-        cops = {f"foot_{s[0].lower()}": result.model_cops[s] for s in result.loads}
-        Trajectory(urdf, result.time, result.states[name].q, forces, cops).save(tmp / "trajectory.npz")
-        if plots:
-            _plots(result, curves, tmp)
-    written = {"moments": "moments.csv", "cycles": "cycles.csv", "sto": "moments.sto", "urdf": "model.urdf",
-               "trajectory": "trajectory.npz"}
-    if "body7" in result.models:
-        written.update(ik="ik.mot", grf="grf.mot")
-    if plots:
-        written.update(angles_png="angles.png", moments_png="moments.png", grf_png="grf.png")
+        written = write_files(result, tmp)
     return {k: out / v for k, v in written.items()}
-
-
-def _label(name: str) -> str:
-    """``hip_r_extension_moment`` -> ``hip extension`` (the side goes to the legend)."""
-    parts = name.split("_")
-    return " ".join([parts[0]] + [p for p in parts[2:] if p != "moment"])
-
-
-def _plots(result, curves, folder: Path) -> None:
-    from gaitdyn.viz.plots import plot_grf, plot_joint_angles, plot_joint_moments
-
-    def by_variable(suffix):
-        groups: dict[str, dict[str, np.ndarray]] = {}
-        for name, sides in curves.items():
-            if name.endswith(suffix):
-                key = _label(name.removesuffix(suffix))
-                for side, arr in sides.items():
-                    groups.setdefault(key, {})[side] = arr
-        return groups
-
-    angles = by_variable("_deg")
-    if angles:
-        plot_joint_angles(angles, path=folder / "angles.png")
-    moments = by_variable("_Nm_per_kg")
-    if moments:
-        plot_joint_moments(moments, path=folder / "moments.png")
-    forces = {s: np.where(result.loads[s].loaded[:, None], result.loads[s].force, np.nan) for s in result.loads}
-    plot_grf(result.time, forces, body_weight=result.mass * 9.80665, path=folder / "grf.png")

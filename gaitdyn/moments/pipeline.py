@@ -2,8 +2,8 @@
 
 Steps (each a library call of :mod:`gaitdyn.mocap` or :mod:`gaitdyn.dynamics`):
 
-1. read the trial (C3D) and rotate it into ISB axes (vertical from the plates, walking direction
-   from the pelvis markers);
+1. read the trial (:func:`gaitdyn.mocap.readers.read_trial`) and rotate it into ISB axes
+   (vertical from the plates, walking direction from the pelvis markers);
 2. body mass and height: the arguments, else the file's PROCESSING values, else (mass only) from
    the plates: twice the vertical impulse of one clean stance over the gait cycle's duration
    (each foot carries half the body weight's impulse over a stride);
@@ -22,7 +22,9 @@ Steps (each a library call of :mod:`gaitdyn.mocap` or :mod:`gaitdyn.dynamics`):
 8. gait events (plates, and Zeni's marker method where a foot is off the plates), cycles
    normalised to 0-100 %; kinetics only over cycles whose stance lies on a plate.
 
-Sign conventions of the outputs: clinical angles (hip flexion +, knee flexion +, ankle
+The choices are one :class:`~gaitdyn.moments.options.MomentsOptions`; the result is a
+:class:`~gaitdyn.moments.result.MomentsResult`. Sign conventions of the outputs
+(:mod:`gaitdyn.conventions`): clinical angles (hip flexion +, knee flexion +, ankle
 dorsiflexion +, degrees), net internal moments named after their positive direction
 (``hip_r_extension_moment_Nm``, ``knee_r_extension_moment_Nm``,
 ``ankle_r_plantarflexion_moment_Nm``; also per kg of body mass), joint reaction forces of the
@@ -32,79 +34,38 @@ proximal segment on the distal one in ISB axes, ground reactions on the foot.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from gaitdyn.anthropometry import MASS_RANGE, check_subject, segment_parameters
+from gaitdyn.conventions import (
+    ANGLE_SIGNS,
+    GRAVITY,
+    GRAVITY_VECTOR,
+    OPENSIM_COORDINATES,
+    Side,
+    column_name,
+    parse_column,
+    parse_joint,
+)
 from gaitdyn.dynamics import ContactLoad, InverseDynamics, clinical_moments, planar_state, q_to_segments
-from gaitdyn.errors import NoGaitCycleError, SubjectParameterError
+from gaitdyn.errors import NoGaitCycleError, SettingsError, SubjectParameterError
 from gaitdyn.mocap import filters, gaps, markersets
 from gaitdyn.mocap.events import gait_cycles, plate_events, zeni_events
 from gaitdyn.mocap.frames import apply_rotation, lab_to_isb
 from gaitdyn.mocap.kinematics import angle_from_vertical, joint_angles, segment_angles
 from gaitdyn.mocap.opensim import grf_from_table, read_sto
+from gaitdyn.mocap.readers import read_trial
 from gaitdyn.mocap.trial import Event, Trial, centre_of_pressure
-from gaitdyn.models import body7, leg3, load
+from gaitdyn.models import load
 from gaitdyn.moments.contacts import FootLoads, assign_plates
-from gaitdyn.moments.outputs import OPENSIM_COORDINATES
-from gaitdyn.moments.planar import SIDES, model_segment_angles, scale_to_landmarks
+from gaitdyn.moments.options import MODELS, MomentsOptions
+from gaitdyn.moments.planar import MODEL_KINDS, model_segment_angles, scale_to_landmarks
+from gaitdyn.moments.result import Cycle, MomentsResult
 
-MODELS = ("body7", "leg3")
-GRAVITY = (0.0, -9.80665, 0.0)
-
-
-@dataclass
-class MomentsResult:
-    """Everything :func:`compute_moments` found; :mod:`gaitdyn.moments.outputs` writes it.
-
-    Attributes
-    ----------
-    time : ndarray, shape (N,)
-        s.
-    columns : dict of str to ndarray, shape (N,)
-        The time series of ``moments.csv``: clinical angles (deg), moments (N m, N m/kg),
-        reaction forces (N), ground reactions (N, m); names carry units and signs.
-    models : dict of str to (str, pinocchio.Model)
-        URDF text and model per name (``body7``, or ``leg3_r``/``leg3_l``).
-    states : dict of str to PlanarState
-        q, v, a of each model.
-    inverse : dict of str to InverseDynamicsResult
-    loads : dict of side to FootLoads
-    landmarks : dict
-    events : list of Event
-    cycles : dict of side to list of (start s, end s, kinetics_ok)
-    mass, height : float
-        kg, m.
-    mass_source : str
-        ``argument``, ``file`` or ``plates``.
-    params : SubjectParameters
-        The table scaled to the markers.
-    sides : tuple of str
-        The legs reported (``Right``, ``Left``).
-    model_cops : dict of side to ndarray, shape (N, 3)
-        Each foot's centre of pressure as applied to the model (moved with the ankle, step 6).
-    notes : list of str
-        What was chosen or skipped, for the user.
-    """
-
-    time: np.ndarray
-    columns: dict
-    models: dict
-    states: dict
-    inverse: dict
-    loads: dict
-    landmarks: dict
-    events: list
-    cycles: dict
-    mass: float
-    height: float
-    mass_source: str
-    params: object
-    sides: tuple
-    model_cops: dict
-    notes: list = field(default_factory=list)
+__all__ = ["MODELS", "MomentsResult", "compute_moments", "compute_moments_opensim", "foot_contact"]
 
 
 def _filter_plate(plate, rate, cutoff):
@@ -143,7 +104,7 @@ def _mass_from_plates(loads: dict[str, FootLoads], time, events) -> float | None
                 continue
             stride = later[0] - earlier[-1]
             impulse = np.trapezoid(foot.force[a:b + 1, 1], dx=dt)
-            return float(2 * impulse / stride / 9.80665)
+            return float(2 * impulse / stride / GRAVITY)
     return None
 
 
@@ -151,10 +112,10 @@ def _events(trial: Trial, lm: dict, sides) -> tuple[list[Event], list[str]]:
     """Plate events, plus Zeni's marker events where no plate event is near (0.15 s)."""
     notes = []
     plate = plate_events(trial) if trial.forceplates else []
-    pelvis = 0.5 * (lm["Right"]["hip"] + lm["Left"]["hip"]) if "Left" in lm and "Right" in lm else lm[sides[0]]["hip"]
+    pelvis = _mid_hip(lm) if len(sides) == 2 else lm[sides[0]]["hip"]
     out = list(plate)
     for side in sides:
-        for e in zeni_events(trial.time, lm[side]["heel"], lm[side]["toe"], pelvis, side=side):
+        for e in zeni_events(trial.time, lm[side]["heel"], lm[side]["toe"], pelvis, side=side.value):
             near = [p for p in plate if p.label == e.label and p.context == side and abs(p.time - e.time) < 0.15]
             if not near:
                 out.append(e)
@@ -163,26 +124,29 @@ def _events(trial: Trial, lm: dict, sides) -> tuple[list[Event], list[str]]:
     return sorted(out, key=lambda e: e.time), notes
 
 
-def _cycles(events, loads, time, sides) -> dict:
-    out = {}
+def _mid_hip(lm: dict) -> np.ndarray:
+    return 0.5 * (lm[Side.RIGHT]["hip"] + lm[Side.LEFT]["hip"])
+
+
+def _on_plate(loads: FootLoads, time, start: float, foot_off: float | None) -> bool:
+    """Whether one clean plate contact covers the stance (strike to foot off, within 30 ms)."""
+    return foot_off is not None and any(clean and time[a] <= start + 0.03 and time[b] >= foot_off - 0.03
+                                        for _, a, b, clean in loads.contacts)
+
+
+def _cycles(events, loads, time, sides) -> tuple[Cycle, ...]:
+    out = []
     for side in sides:
         try:
-            cyc = gait_cycles(events, side)
+            cyc = gait_cycles(events, side.value)
         except NoGaitCycleError:
-            out[side] = []
             continue
         offs = sorted(e.time for e in events if e.label == "Foot Off" and e.context == side)
-        rows = []
         for t0, t1 in cyc:
             off = next((t for t in offs if t0 < t < t1), None)
-            ok = False
-            if off is not None:
-                for _, a, b, clean in loads[side].contacts:
-                    if clean and time[a] <= t0 + 0.03 and time[b] >= off - 0.03:
-                        ok = True
-            rows.append((float(t0), float(t1), ok))
-        out[side] = rows
-    return out
+            out.append(Cycle(side, float(t0), float(t1), None if off is None else float(off),
+                             _on_plate(loads[side], time, t0, off)))
+    return tuple(out)
 
 
 def _ankle_positions(model, q, frame):
@@ -215,110 +179,89 @@ def _inverse(model, state, contacts, mass, columns):
     columns.update(clinical_moments(result, body_mass=mass))
     for j, jn in enumerate(result.reaction_joint_names):
         if jn != "root":
+            joint, side = parse_joint(jn)
             for a, axis in enumerate("xy"):
-                columns[f"{jn}_reaction_F{axis}_N"] = result.reaction_forces[:, j, a]
+                columns[column_name(joint, side, f"reaction_F{axis}", "N")] = result.reaction_forces[:, j, a]
     return result
 
 
-def compute_moments(
-    trial,
-    *,
-    height: float | None = None,
-    mass: float | None = None,
-    sex: str = "male",
-    table: str = "de_leva",
-    model: str = "body7",
-    markers=None,
-    side: str = "both",
-    cutoff: float | None = 6.0,
-    max_gap: float = 0.1,
-    cop_threshold: float = 20.0,
-    hip_method: str = "harrington",
-    lab_mapping=None,
-    allow_no_plates: bool = False,
-) -> MomentsResult:
-    """Joint moments of a walking trial (see the module docstring for the steps).
+def _options(options: MomentsOptions | None, subject, keywords: dict) -> MomentsOptions:
+    """The job's options: ``options`` (default ones), the old keywords, then the subject's size."""
+    options = MomentsOptions() if options is None else options
+    if not isinstance(options, MomentsOptions):
+        raise SettingsError(f"options must be a MomentsOptions, got {type(options).__name__}")
+    if keywords:
+        options = options.replace(**keywords)
+    if subject is not None:
+        clash = [k for k in ("height", "mass") if getattr(options, k) not in (None, getattr(subject, k))]
+        if clash:
+            raise SubjectParameterError(f"{' and '.join(clash)} given both by the subject and the options: give one")
+        options = options.replace(height=subject.height, mass=subject.mass, sex=subject.sex, table=subject.table)
+    return options
 
-    Parameters
-    ----------
-    trial : Trial or path
-        A :class:`~gaitdyn.mocap.trial.Trial` or the path of a C3D file.
-    height, mass : float, optional
-        m and kg; default the file's PROCESSING values; mass else estimated from the plates.
-    sex, table : str
-        Anthropometry (:func:`gaitdyn.anthropometry.segment_parameters`).
-    model : {"body7", "leg3"}
-        ``leg3`` runs each side's leg alone (root at its own hip joint centre).
-    markers : str, dict or path, optional
-        Marker-set preset, map or JSON file; detected from the labels by default.
-    side : {"both", "right", "left"}
-        Which legs to report.
-    cutoff : float or None
-        Butterworth cutoff (Hz) for markers and forces; None: no filtering.
-    max_gap : float
-        Longest marker gap (s) to fill.
-    allow_no_plates : bool
-        Run with no ground reaction at all (swing-phase inverse dynamics); by default a trial
-        without plate contact is an error.
 
-    Returns
-    -------
-    MomentsResult
+def _to_isb(trial: Trial, mapping) -> tuple[Trial, str]:
+    if trial.lab_to_isb is None or mapping is not None:
+        rotation, report = lab_to_isb(trial, mapping)
+        return apply_rotation(trial, rotation), report
+    return trial, "the trial is in ISB axes already"
 
-    Examples
-    --------
-    >>> r = compute_moments("walk.c3d", height=1.7, mass=70)  # doctest: +SKIP
-    >>> r.columns["knee_r_extension_moment_Nm_per_kg"].max()  # doctest: +SKIP
-    """
-    if model not in MODELS:
-        raise SubjectParameterError(f"model must be one of {', '.join(MODELS)}, got {model!r}")
-    if side not in ("both", "right", "left"):
-        raise SubjectParameterError(f"side must be both, right or left, got {side!r}")
-    if not isinstance(trial, Trial):
-        trial = Trial.from_c3d(trial, cop_threshold=cop_threshold)
-    if trial.lab_to_isb is None or lab_mapping is not None:
-        rotation, report = lab_to_isb(trial, lab_mapping)
-        trial = apply_rotation(trial, rotation)
-    else:
-        report = "the trial is in ISB axes already"
-    notes = [f"lab axes -> ISB: {report}"]
-    ms = markersets.detect_markerset(trial.markers) if markers is None else markersets.load_markerset(markers)
+
+def _check_cutoff(cutoff, rate: float) -> None:
+    if cutoff is not None and cutoff >= rate / 2:
+        raise SettingsError(f"cutoff {cutoff:g} Hz must be below half the marker rate ({rate / 2:g} Hz)")
+
+
+def _clean_landmarks(trial: Trial, options: MomentsOptions, notes: list) -> tuple[Trial, dict, object]:
+    """Marker set, gaps filled (or the ends trimmed), landmarks, low-pass filtered: step 3."""
+    ms = markersets.detect_markerset(trial.markers) if options.markers is None else \
+        markersets.load_markerset(options.markers)
     notes.append(f"marker set: {ms.name}")
     needed = markersets.used_labels(ms, trial.markers)
-    filled, left = gaps.fill_gaps(trial.markers, trial.point_rate, max_gap=max_gap, labels=needed, edges="raise")
+    filled, left = gaps.fill_gaps(trial.markers, trial.point_rate, max_gap=options.max_gap, labels=needed,
+                                  edges="raise")
     trial = dataclasses.replace(trial, markers=filled)
     if left:  # runs at the start or end (no longer than max_gap): keep the frames where every marker is seen
         n0, t_start, t_end = trial.n_frames, trial.time[0], trial.time[-1]
         trial = gaps.trim_to_valid(trial, needed)
         notes.append(f"skipped {n0 - trial.n_frames} frame(s) where markers are missing: kept "
                      f"{trial.time[0]:.2f}-{trial.time[-1]:.2f} s of {t_start:.2f}-{t_end:.2f} s")
-    lm = markersets.landmarks(trial.markers, ms, hip_method=hip_method)
-    rate = trial.point_rate
-    all_sides = tuple(s for s in ("Right", "Left") if s in lm)
-    if cutoff is not None:
-        for s in all_sides:
-            lm[s] = {k: filters.butter(v, rate, cutoff=cutoff) for k, v in lm[s].items()}
+    lm = markersets.landmarks(trial.markers, ms, hip_method=options.hip_method)
+    _check_cutoff(options.cutoff, trial.point_rate)
+    if options.cutoff is not None:
+        for s in (s for s in Side if s in lm):
+            lm[s] = {k: filters.butter(v, trial.point_rate, cutoff=options.cutoff) for k, v in lm[s].items()}
         if lm.get("trunk") is not None:
-            lm["trunk"] = filters.butter(lm["trunk"], rate, cutoff=cutoff)
-    sides = all_sides if side == "both" else (side.capitalize(),)
-    missing = [s for s in sides if s not in lm]
+            lm["trunk"] = filters.butter(lm["trunk"], trial.point_rate, cutoff=options.cutoff)
+    return trial, lm, ms
+
+
+def _sides(lm: dict, options: MomentsOptions, ms) -> tuple[tuple[Side, ...], tuple[Side, ...]]:
+    """The legs the markers give, and those to report."""
+    all_sides = tuple(s for s in Side if s in lm)
+    sides = all_sides if options.side == "both" else (Side.parse(options.side),)
+    missing = [s.value for s in sides if s not in lm]
     if missing:
         raise SubjectParameterError(f"the marker set {ms.name!r} has no {', '.join(missing)} side")
-    if model == "body7" and len(all_sides) < 2:
-        raise SubjectParameterError("body7 needs both legs' markers; use --model leg3 for one leg")
+    if MODEL_KINDS[options.model].whole_body and len(all_sides) < 2:
+        raise SubjectParameterError(f"{options.model} needs both legs' markers; use --model leg3 for one leg")
+    return all_sides, sides
 
-    plates = [_filter_plate(p, rate, cutoff) for p in trial.forceplates]
-    if allow_no_plates and not any(p.loaded.any() for p in plates):
+
+def _foot_loads(trial: Trial, lm: dict, options: MomentsOptions, all_sides, notes: list) -> dict:
+    """Each foot's ground reaction from the filtered plates (or none, when allowed): step 6."""
+    plates = [_filter_plate(p, trial.point_rate, options.cutoff) for p in trial.forceplates]
+    if options.allow_no_plates and not any(p.loaded.any() for p in plates):
         n = len(trial.time)
-        loads = {s: FootLoads(np.zeros((n, 3)), np.full((n, 3), np.nan), np.zeros((n, 3))) for s in all_sides}
         notes.append("no plate contact: no ground reaction applied (swing-phase inverse dynamics only)")
-    else:
-        loads = assign_plates(plates, lm, rate, sides=all_sides)
-    events, ev_notes = _events(trial, lm, all_sides)
-    notes += ev_notes
+        return {s: FootLoads(np.zeros((n, 3)), np.full((n, 3), np.nan), np.zeros((n, 3))) for s in all_sides}
+    return assign_plates(plates, lm, trial.point_rate, sides=all_sides)
 
-    if mass is not None:
-        mass_source = "argument"
+
+def _body_size(trial: Trial, loads, events, options: MomentsOptions) -> tuple[float, float, str]:
+    """Mass (kg), height (m) and where the mass came from: step 2."""
+    if options.mass is not None:
+        mass, mass_source = options.mass, "argument"
     elif trial.subject_mass:
         mass, mass_source = float(trial.subject_mass), "file"
     else:
@@ -326,51 +269,110 @@ def compute_moments(
         if mass is None:
             raise SubjectParameterError("no body mass given, none in the file, and no clean plate stance "
                                         "within a gait cycle to estimate it from: give --mass")
+    height = options.height
     if height is None:
         if not trial.subject_height:
             raise SubjectParameterError("no height given and none in the file: give --height (m)")
         height = float(trial.subject_height)
-    check_subject(height, mass, sex, table)
-    notes.append(f"body mass {mass:.2f} kg ({mass_source}), height {height:.3f} m")
-    params = scale_to_landmarks(segment_parameters(height, mass, sex, table), lm, sides=all_sides)
+    check_subject(height, mass, options.sex, options.table)
+    return mass, height, mass_source
 
-    builds = [("body7", body7(params), all_sides)] if model == "body7" else [
-        (f"leg3_{SIDES[s]}", leg3(params, side=SIDES[s]), (s,)) for s in sides]
+
+def _angle_columns(lm: dict, sides, whole_body: bool, n: int) -> dict:
+    """Clinical joint angles (deg) of the reported legs, hip flexion from the HAT's line where known."""
+    hat = None
+    if lm.get("trunk") is not None and Side.LEFT in lm and Side.RIGHT in lm:
+        hat = angle_from_vertical(_mid_hip(lm), lm["trunk"])
+    elif whole_body:
+        hat = np.zeros(n)
+    out = {}
+    for s in sides:
+        ja = joint_angles(segment_angles(lm[s]), reference=hat)
+        for joint, (word, _) in ANGLE_SIGNS.items():
+            out[column_name(joint, s, word, "deg")] = np.rad2deg(ja[f"{joint}_{word}"])
+    return out
+
+
+def _ground_columns(loads, sides) -> dict:
+    """Ground reaction (N) and centre of pressure (m) of the reported feet."""
+    out = {}
+    for s in sides:
+        f, cop = loads[s].force, loads[s].cop
+        for a, axis in enumerate("xyz"):
+            out[column_name("grf", s, f"F{axis}", "N")] = f[:, a]
+        for a, axis in enumerate("xz"):
+            out[column_name("cop", s, axis, "m")] = cop[:, 2 * a]
+    return out
+
+
+def compute_moments(trial, subject=None, options: MomentsOptions | None = None, **keywords) -> MomentsResult:
+    """Joint moments of a walking trial (see the module docstring for the steps).
+
+    Parameters
+    ----------
+    trial : Trial or path
+        A :class:`~gaitdyn.mocap.trial.Trial` or the path of a motion-capture file
+        (:func:`gaitdyn.mocap.readers.read_trial`).
+    subject : Subject, optional
+        Height, mass, sex and table (:class:`gaitdyn.models.person.Subject`); default: the options'
+        values, else the file's.
+    options : MomentsOptions, optional
+        Every other choice (model, sides, filtering, gaps, ...); default ``MomentsOptions()``.
+    **keywords
+        The fields of :class:`MomentsOptions` one by one (``cutoff=None``), applied over ``options``.
+
+    Returns
+    -------
+    MomentsResult
+        With ``options`` the settings the job ran with.
+
+    Raises
+    ------
+    GaitdynError
+        A subclass naming what was wrong: the file, markers, gaps, plates, subject or options.
+
+    Examples
+    --------
+    >>> import gaitdyn as gd
+    >>> r = gd.compute_moments("walk.c3d", gd.Subject(1.7, 70), gd.MomentsOptions(cutoff=8.0))  # doctest: +SKIP
+    >>> r.moment("knee", "r", per_kg=True).max()  # doctest: +SKIP
+    """
+    options = _options(options, subject, keywords)
+    source = None
+    if not isinstance(trial, Trial):
+        source = Path(trial)
+        trial = read_trial(source, cop_threshold=options.cop_threshold)
+    trial, report = _to_isb(trial, options.lab_mapping)
+    notes = [f"lab axes -> ISB: {report}"]
+    trial, lm, ms = _clean_landmarks(trial, options, notes)
+    all_sides, sides = _sides(lm, options, ms)
+    loads = _foot_loads(trial, lm, options, all_sides, notes)
+    events, ev_notes = _events(trial, lm, all_sides)
+    notes += ev_notes
+    mass, height, mass_source = _body_size(trial, loads, events, options)
+    notes.append(f"body mass {mass:.2f} kg ({mass_source}), height {height:.3f} m")
+    params = scale_to_landmarks(segment_parameters(height, mass, options.sex, options.table), lm, sides=all_sides)
+
+    kind = MODEL_KINDS[options.model]
     models, states, inverse, columns, model_cops = {}, {}, {}, {}, {}
-    for name, urdf, legs in builds:
-        pm = load(urdf, gravity=GRAVITY).model
+    for name, urdf, legs in kind.builds(params, all_sides, sides):
+        pm = load(urdf, gravity=GRAVITY_VECTOR).model
         root, angles = model_segment_angles(lm, pm, side=legs[0])
         state = planar_state(pm, trial.time, root, angles)
-        contacts = {s: foot_contact(pm, state.q, lm[s], loads[s], SIDES[s]) for s in legs}
+        contacts = {s: foot_contact(pm, state.q, lm[s], loads[s], s.code) for s in legs}
         model_cops.update({s: c.cop for s, c in contacts.items()})
         models[name], states[name] = (urdf, pm), state
         inverse[name] = _inverse(pm, state, contacts.values(), mass, columns)
-    keep = {SIDES[s] for s in sides}
-    columns = {k: v for k, v in columns.items() if k.split("_")[1] in keep}
-    angle_cols = {}
-    hat = None
-    if lm.get("trunk") is not None and len(all_sides) == 2:
-        hat = angle_from_vertical(0.5 * (lm["Right"]["hip"] + lm["Left"]["hip"]), lm["trunk"])
-    elif model == "body7":
-        hat = np.zeros(len(trial.time))
-    for s in sides:
-        k = SIDES[s]
-        ja = joint_angles(segment_angles(lm[s]), reference=hat)
-        for name, val in ja.items():
-            angle_cols[f"{name.split('_')[0]}_{k}_{name.split('_', 1)[1]}_deg"] = np.rad2deg(val)
-        f, cop = loads[s].force, loads[s].cop
-        for a, axis in enumerate("xyz"):
-            columns[f"grf_{k}_F{axis}_N"] = f[:, a]
-        for a, axis in enumerate("xz"):
-            columns[f"cop_{k}_{axis}_m"] = cop[:, 2 * a]
-    columns = {**angle_cols, **columns}
+    columns = {k: v for k, v in columns.items() if parse_column(k).side in sides}
+    columns = {**_angle_columns(lm, sides, kind.whole_body, len(trial.time)), **columns,
+               **_ground_columns(loads, sides)}
     cycles = _cycles(events, loads, trial.time, sides)
     for s in sides:
-        ok = sum(c[2] for c in cycles[s])
-        notes.append(f"{s}: {len(cycles[s])} gait cycle(s), {ok} with the stance on a plate (kinetics)")
+        mine = [c for c in cycles if c.side is s]
+        notes.append(f"{s.value}: {len(mine)} gait cycle(s), {sum(c.on_plate for c in mine)} with the stance on "
+                     "a plate (kinetics)")
     return MomentsResult(trial.time, columns, models, states, inverse, loads, lm, events, cycles, mass, height,
-                         mass_source, params, sides, model_cops, notes)
-
+                         mass_source, params, sides, model_cops, notes, options, source)
 
 
 def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None = None) -> MomentsResult:
@@ -393,31 +395,38 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
         raise SubjectParameterError(f"mass must be between {lo:g} and {hi:g} kg, got {mass!r}")
     ik_t, grf_t = read_sto(ik), read_sto(grf)
     text = urdf if str(urdf).lstrip().startswith("<") else open(urdf).read()
-    pm = load(text, gravity=GRAVITY).model
+    pm = load(text, gravity=GRAVITY_VECTOR).model
     rate = (len(ik_t.time) - 1) / (ik_t.time[-1] - ik_t.time[0])
     vals = ik_t.angles_in_radians()
     q = np.empty((len(ik_t.time), pm.nq))
     th = vals["pelvis_tilt"]
     q[:, :4] = np.column_stack([vals["pelvis_tx"], vals["pelvis_ty"], np.cos(th), np.sin(th)])
     for j in range(2, pm.njoints):
-        joint, k = pm.names[j].split("_")
-        q[:, pm.idx_qs[j]] = vals[f"{OPENSIM_COORDINATES[joint]}_{k}"]
+        joint, side = parse_joint(pm.names[j])
+        q[:, pm.idx_qs[j]] = vals[f"{OPENSIM_COORDINATES[joint]}_{side.code}"]
     root, angles = q_to_segments(pm, q)
     if cutoff is not None:
         root, angles = (filters.butter(x, rate, cutoff=cutoff) for x in (root, angles))
     state = planar_state(pm, ik_t.time, root, angles)
     plates = grf_from_table(grf_t)
     names = [c for c in grf_t.columns if c.endswith("ground_force_vx")]
-    sides = [("Left" if "l_ground" in c else "Right") if ("l_ground" in c or "r_ground" in c) else
-             ("Right", "Left")[i] for i, c in enumerate(names)]
+    sides = [_grf_side(c, i) for i, c in enumerate(names)]
     loads, contacts, columns = {}, [], {}
     for side, plate in zip(sides, plates, strict=True):
         force = filters.butter(plate.force, rate, cutoff=cutoff) if cutoff is not None else plate.force
         loaded = np.abs(force[:, 1]) > 0
         cop = np.where(loaded[:, None], plate.cop, np.nan)
         loads[side] = FootLoads(force, cop, np.nan_to_num(plate.free_moment))
-        contacts.append(ContactLoad(f"foot_{SIDES[side]}", force=force, cop=cop, moment=loads[side].free_moment))
+        contacts.append(ContactLoad(f"foot_{side.code}", force=force, cop=cop, moment=loads[side].free_moment))
     result = _inverse(pm, state, contacts, mass, columns)
     return MomentsResult(ik_t.time, columns, {"body7": (text, pm)}, {"body7": state}, {"body7": result}, loads,
-                         {}, [], {}, mass, float("nan"), "argument", None, tuple(loads),
+                         {}, [], (), mass, float("nan"), "argument", None, tuple(loads),
                          {s: loads[s].cop for s in loads}, ["inputs: OpenSim coordinates and ground reactions"])
+
+
+def _grf_side(column: str, index: int) -> Side:
+    """The foot of a ground-reaction column: its ``r_``/``l_`` prefix, else right for the first plate."""
+    for side in Side:
+        if f"{side.code}_ground" in column:
+            return side
+    return (Side.RIGHT, Side.LEFT)[index]

@@ -23,14 +23,38 @@ about +Z positive; the foot from the horizontal):
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 
 from gaitdyn.anthropometry import Segment, SubjectParameters
+from gaitdyn.conventions import Side, joint_name
 from gaitdyn.errors import InputShapeError
 from gaitdyn.mocap.kinematics import angle_from_vertical, segment_angles
+from gaitdyn.models import body7, leg3
 
-SIDES = {"Right": "r", "Left": "l"}
+
+@dataclass(frozen=True)
+class ModelKind:
+    """How a planar model covers the legs: one whole-body model (``body7``: HAT and both legs) or
+    one model per leg (``leg3``: root at that leg's hip joint centre)."""
+
+    name: str
+    whole_body: bool
+
+    def builds(self, params: SubjectParameters, all_sides, sides) -> list[tuple[str, str, tuple[Side, ...]]]:
+        """``(model name, URDF, legs it carries)`` for each model the job runs.
+
+        A whole-body model carries every leg the markers give (``all_sides``); a one-leg model is
+        built for each reported side (``sides``).
+        """
+        if self.whole_body:
+            return [(self.name, body7(params), tuple(all_sides))]
+        return [(f"{self.name}_{s.code}", leg3(params, side=s.code), (s,)) for s in sides]
+
+
+#: The models the moments job runs, by name.
+MODEL_KINDS = {"body7": ModelKind("body7", whole_body=True), "leg3": ModelKind("leg3", whole_body=False)}
 
 
 def _resize(seg: Segment, length: float, **extra) -> Segment:
@@ -47,6 +71,17 @@ def landmark_geometry(lm: dict, side: str = "Right") -> dict[str, float]:
     dict
         ``thigh``, ``shank``, ``foot`` lengths (m; 3-D marker distances), ``ankle_from_heel``
         (m along heel -> toe) and ``ankle_height`` (m from the heel-toe line, positive above it).
+
+    Notes
+    -----
+    Two segment-length definitions exist in gaitdyn and disagree: this one (the median 3-D distance
+    between the landmarks) and :func:`gaitdyn.mocap.kinematics.segment_lengths` (the sagittal X-Y
+    projection, per frame). For sizing the model this one is right: a rigid segment's length is the
+    3-D distance between its joint centres and does not change, while its sagittal projection is
+    shorter by the cosine of the segment's out-of-plane angle (hip abduction, a knee marker's lateral
+    offset, a toe-out foot) and changes frame by frame, so its median would shrink the model's
+    segments and their inertia. The projection is what the planar kinematics see: use it to check how
+    far a trial departs from the planar assumption, not to scale a model.
 
     Examples
     --------
@@ -134,16 +169,15 @@ def model_segment_angles(lm: dict, model, *, side: str = "Right") -> tuple[np.nd
 
     names = segment_names(model)
     if "hat" in names:
-        mid = 0.5 * (lm["Right"]["hip"] + lm["Left"]["hip"])
+        mid = 0.5 * (lm[Side.RIGHT]["hip"] + lm[Side.LEFT]["hip"])
         hat = angle_from_vertical(mid, lm["trunk"]) if lm.get("trunk") is not None else np.zeros(len(mid))
         by_name, root = {"hat": hat}, mid
-        legs = ("Right", "Left")
+        legs = (Side.RIGHT, Side.LEFT)
     else:
         by_name, root, legs = {}, lm[side]["hip"], (side,)
     for s in legs:
-        k = SIDES[s]
         for seg, angle in segment_angles(lm[s]).items():
-            by_name[f"{seg}_{k}"] = angle
+            by_name[joint_name(seg, s)] = angle
     missing = [n for n in names if n not in by_name]
     if missing:
         raise InputShapeError(f"no landmarks give the angle of segment(s) {', '.join(missing)}")

@@ -19,10 +19,9 @@ import numpy as np
 import pinocchio as pin
 
 from gaitdyn.anthropometry import segment_parameters
+from gaitdyn.conventions import GRAVITY as G
 from gaitdyn.models import body7, compass, load
 from gaitdyn.trajectory import Trajectory
-
-G = 9.80665
 
 
 def body7_walk(*, duration: float = 2.0, rate: float = 100.0, speed: float = 1.3, height: float = 1.80,

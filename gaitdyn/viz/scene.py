@@ -53,6 +53,7 @@ from meshcat import geometry as mg
 from meshcat.commands import SetObject, SetProperty, SetTransform
 from meshcat.path import Path as MeshcatPath
 
+from gaitdyn.conventions import GRAVITY
 from gaitdyn.errors import InputShapeError, ModelError
 from gaitdyn.models import load
 from gaitdyn.trajectory import Trajectory
@@ -336,7 +337,7 @@ def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: s
     # Ground reaction forces.
     total_mass = float(sum(inertia.mass for inertia in model.inertias))
     if force_scale is None:
-        force_scale = 0.8 / (total_mass * 9.80665) if total_mass > 0 else 1e-3
+        force_scale = 0.8 / (total_mass * GRAVITY) if total_mass > 0 else 1e-3
     for i, (frame, force) in enumerate(trajectory.forces.items()):
         key = _foot_key(frame)
         rgb = FOOT_COLOURS[key] if key else _PALETTE[i % len(_PALETTE)]

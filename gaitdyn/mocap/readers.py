@@ -1,0 +1,101 @@
+"""One entry point for every motion-capture file: :func:`read_trial` picks the reader.
+
+Each reader turns one format into the one :class:`~gaitdyn.mocap.trial.Trial` structure (lab
+axes, SI units); the readers import :class:`Trial`, the trial module imports no reader. The
+format is found from the file's content first (a C3D header's parameter-section byte, a TRC
+file's ``PathFileType`` line), then from its suffix, so a C3D file saved as ``.dat`` is still read
+and a text file named ``.c3d`` is refused by the C3D reader with a clear message.
+
+A new format is one function ``(path, **options) -> Trial`` added to :data:`READERS` with the test
+that recognises its content (:data:`SNIFFERS`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from gaitdyn.errors import FileFormatError
+from gaitdyn.mocap.c3d import read_c3d
+from gaitdyn.mocap.opensim import read_trc
+from gaitdyn.mocap.trial import Trial
+
+__all__ = ["READERS", "SNIFFERS", "read_trc_trial", "read_trial", "trial_format"]
+
+
+def read_trc_trial(path, **_options) -> Trial:
+    """A TRC marker file as a :class:`Trial` (markers only; rate from ``DataRate``).
+
+    Examples
+    --------
+    >>> trial = read_trc_trial("walk.trc")  # doctest: +SKIP
+    """
+    markers, time, header = read_trc(path)
+    rate = float(header.get("DataRate", 1.0 / np.median(np.diff(time)) if len(time) > 1 else 1))
+    return Trial(markers=markers, point_rate=rate, time=time, source=Path(path))
+
+
+#: Format name -> reader ``(path, *, cop_threshold) -> Trial``.
+READERS = {"c3d": read_c3d, "trc": read_trc_trial}
+#: Format name -> test of the file's first 512 bytes.
+SNIFFERS = {
+    "c3d": lambda head: len(head) >= 2 and head[1] == 0x50,
+    "trc": lambda head: head.startswith(b"PathFileType"),
+}
+#: File suffix -> format name, where the content says nothing.
+SUFFIXES = {".c3d": "c3d", ".trc": "trc"}
+
+
+def trial_format(path) -> str:
+    """The format of a motion-capture file: from its content, else its suffix.
+
+    Raises
+    ------
+    FileFormatError
+        No such file, or neither content nor suffix names a format gaitdyn reads.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "walk.txt"
+    >>> _ = p.write_text("PathFileType\\t4\\t(X/Y/Z)\\twalk.trc\\n")
+    >>> trial_format(p)
+    'trc'
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileFormatError(f"{path}: no such file; give the path of a motion-capture file (.c3d, .trc)")
+    with open(path, "rb") as fh:
+        head = fh.read(512)
+    found = [name for name, sniff in SNIFFERS.items() if sniff(head)]
+    if len(found) == 1:
+        return found[0]
+    by_suffix = SUFFIXES.get(path.suffix.lower())
+    if by_suffix is None:
+        raise FileFormatError(f"{path}: not a motion-capture file gaitdyn reads (C3D or TRC, by content or suffix)")
+    return by_suffix
+
+
+def read_trial(path, *, cop_threshold: float = 20.0) -> Trial:
+    """Read a motion-capture file (C3D, TRC) into a :class:`Trial` in the lab's axes, SI units.
+
+    Parameters
+    ----------
+    path : str or Path
+    cop_threshold : float, optional
+        Vertical force (N) above which a force plate counts as loaded (C3D).
+
+    Raises
+    ------
+    FileFormatError
+        The file is missing, of no known format, or unreadable as its format.
+
+    Examples
+    --------
+    >>> import gaitdyn as gd
+    >>> trial = gd.read_trial("walk.c3d")  # doctest: +SKIP
+    >>> trial.point_rate, len(trial.forceplates)  # doctest: +SKIP
+    (100.0, 2)
+    """
+    return READERS[trial_format(path)](Path(path), cop_threshold=cop_threshold)

@@ -1,0 +1,80 @@
+"""``gaitdyn moments`` and ``gaitdyn demo`` in-process (``main([...])``): settings reruns, leg3, output folders."""
+
+import json
+
+import numpy as np
+import pytest
+
+from gaitdyn.cli import main
+from gaitdyn.io import OUTPUT_MARK
+
+
+def _run(capsys, *args):
+    status = main(list(args))
+    out = capsys.readouterr()
+    return status, out.out, out.err
+
+
+def test_settings_json_reruns_the_result_bit_for_bit(synthetic_files, tmp_path, capsys):
+    c3d = str(synthetic_files["c3d"])
+    status, _, err = _run(capsys, "moments", c3d, "--cutoff", "8", "--max-gap", "0.05", "-o", str(tmp_path / "a"),
+                          "--no-plots")
+    assert status == 0, err
+    settings = json.loads((tmp_path / "a" / "settings.json").read_text())
+    assert settings["options"]["cutoff"] == 8.0 and settings["input"] == str(synthetic_files["c3d"].resolve())
+    status, _, err = _run(capsys, "moments", "--settings", str(tmp_path / "a" / "settings.json"), "-o",
+                          str(tmp_path / "b"), "--no-plots")
+    assert status == 0, err
+    assert (tmp_path / "a" / "moments.csv").read_bytes() == (tmp_path / "b" / "moments.csv").read_bytes()
+    status, _, err = _run(capsys, "moments", c3d, "-o", str(tmp_path / "c"), "--no-plots")  # default 6 Hz
+    assert status == 0, err
+    assert (tmp_path / "a" / "moments.csv").read_bytes() != (tmp_path / "c" / "moments.csv").read_bytes()
+
+
+def test_leg3_left_as_in_the_readme(synthetic_files, tmp_path, capsys):
+    """``gaitdyn moments trial.c3d --model leg3 --side left`` (README) once failed with KeyError 'Right'."""
+    status, out, err = _run(capsys, "moments", str(synthetic_files["c3d"]), "--height", "1.80", "--mass", "72.6",
+                            "--model", "leg3", "--side", "left", "-o", str(tmp_path / "out"))
+    assert status == 0, err
+    header = (tmp_path / "out" / "moments.csv").read_text().splitlines()[0].split(",")
+    assert "knee_l_extension_moment_Nm" in header and not any("_r_" in h for h in header)
+    sto = (tmp_path / "out" / "moments.sto").read_text()
+    assert "hip_flexion_l_moment" in sto and "knee_angle_l_moment" in sto
+    for png in ("angles.png", "moments.png", "grf.png"):
+        assert (tmp_path / "out" / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bad_settings_file_is_one_line_and_writes_nothing(tmp_path, capsys):
+    bad = tmp_path / "settings.json"
+    bad.write_text(json.dumps({"job": "moments", "input": "x.c3d", "options": {"cutoff": -3}}))
+    status, _, err = _run(capsys, "moments", "--settings", str(bad), "-o", str(tmp_path / "out"))
+    assert status == 2 and "cutoff" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()
+
+
+def test_demo_writes_one_gaitdyn_folder_and_keeps_user_folders(tmp_path, capsys):
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep")
+    status, _, err = _run(capsys, "demo", "-o", str(mine))
+    assert status == 2 and "not a gaitdyn output folder" in err and (mine / "notes.txt").read_text() == "keep"
+
+    out = tmp_path / "demo"
+    status, text, err = _run(capsys, "demo", "-o", str(out))
+    assert status == 0, err
+    assert (out / OUTPUT_MARK).exists() and not list(tmp_path.glob(".demo*"))
+    for rel in ("subject_body7.urdf", "trial/synthetic_walk.c3d", "moments/moments.csv", "moments/replay.html",
+                "moments/settings.json", "moments/moments.png", "passive/compass_replay.html"):
+        assert (out / rel).is_file(), rel
+    settings = json.loads((out / "moments" / "settings.json").read_text())
+    assert settings["input"] == str((out / "trial" / "synthetic_walk.c3d").resolve())
+    errors = [float(x.split()[-1]) for x in text.split("RMS error (% of peak): ")[1].splitlines()[0].split(", ")]
+    assert len(errors) == 6 and max(errors) <= 3.0  # as test_datasets_recovery: the default filter's 3 %
+    assert np.isfinite(np.loadtxt(out / "moments" / "moments.csv", delimiter=",", skiprows=1)).any()
+
+
+@pytest.mark.parametrize("args", [["moments", "-o", "x"], ["moments", "--ik", "ik.mot", "-o", "x"]])
+def test_moments_needs_an_input(args, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    status, _, err = _run(capsys, *args)
+    assert status == 2 and len(err.strip().splitlines()) == 1 and not (tmp_path / "x").exists()
