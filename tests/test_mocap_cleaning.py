@@ -6,7 +6,7 @@ from conftest import shared_path
 
 from gaitdyn.errors import GapTooLongError, InputShapeError
 from gaitdyn.mocap.gaps import fill_gaps, fill_trial_gaps, find_gaps, trim_to_valid
-from gaitdyn.mocap.trial import Trial
+from gaitdyn.mocap.readers import read_trial
 from gaitdyn.processing.filters import butter, butter_gain, derivative, resample, resample_to_points
 
 
@@ -82,7 +82,7 @@ def test_long_gap_raises_or_reports():
 
 
 def test_demotu_gaps_raise_by_default_and_pass_with_larger_max_gap():
-    t = Trial.from_c3d(shared_path("data", "c3d", "demotuBMC_Gait.c3d"))
+    t = read_trial(shared_path("data", "c3d", "demotuBMC_Gait.c3d"))
     with pytest.raises(GapTooLongError) as err:
         fill_trial_gaps(t)
     msg = str(err.value)
