@@ -60,7 +60,7 @@ def test_simplest_period_doubling(simplest):
 
 def test_bifurcation_period_two_and_four(simplest):
     d = bifurcation_diagram(simplest, [0.014, 0.016, 0.0179], transient=400, record=8)
-    n = [len(set(np.round(d["period"][:, j], 6))) for j in range(3)]
+    n = [len(set(np.round(d.period[:, j], 6))) for j in range(3)]
     print("distinct periods at 0.014, 0.016, 0.0179:", n)
     assert n == [1, 2, 4]
 
@@ -89,8 +89,8 @@ def test_kneed_walker_stable_with_knee_strike_first():
     assert g.stable
     assert g.phase_times[0] > 0 and g.phase_times[1] > 0  # knee strike ends phase 1, before heel strike
     c = swing_clearance(g)
-    print(f"kneed min clearance after knee strike {c['min_after_knee_strike']:.5f} m")
-    assert c["positive_after_knee_strike"] and c["min_after_knee_strike"] > 0
+    print(f"kneed min clearance after knee strike {c.min_after_knee_strike:.5f} m")
+    assert c.positive_after_knee_strike and c.min_after_knee_strike > 0
     traj = walk(g, 2)
     assert traj.q.shape[1] == 7 and traj.slope == pytest.approx(0.05036852)
 

@@ -7,8 +7,18 @@ Examples
 True
 """
 
-from gaitdyn.passive.gait import PeriodicGait, find_gait, map_jacobian_fd, simulate, simulate_step, step_map
+from gaitdyn.passive.gait import (
+    PeriodicGait,
+    PhaseTrajectory,
+    StepSimulation,
+    find_gait,
+    map_jacobian_fd,
+    simulate,
+    simulate_step,
+    step_map,
+)
 from gaitdyn.passive.lagrange import EquationsOfMotion, PointMass, angular_momentum, lagrangian_eom
+from gaitdyn.passive.step_functions import StepFunctions, step_functions
 from gaitdyn.passive.walkers import (
     WALKERS,
     HybridWalker,
@@ -20,7 +30,7 @@ from gaitdyn.passive.walkers import (
     simplest_walker,
 )
 
-__all__ = ["PeriodicGait", "find_gait", "map_jacobian_fd", "simulate", "simulate_step", "step_map",
-           "EquationsOfMotion", "PointMass", "angular_momentum", "lagrangian_eom", "WALKERS", "HybridWalker",
-           "Phase", "compass_walker", "garcia_general_eom", "kneed_walker", "seed_compass_residuals",
-           "simplest_walker"]
+__all__ = ["PeriodicGait", "PhaseTrajectory", "StepSimulation", "find_gait", "map_jacobian_fd", "simulate",
+           "simulate_step", "step_map", "EquationsOfMotion", "PointMass", "angular_momentum", "lagrangian_eom",
+           "StepFunctions", "step_functions", "WALKERS", "HybridWalker", "Phase", "compass_walker",
+           "garcia_general_eom", "kneed_walker", "seed_compass_residuals", "simplest_walker"]

@@ -2,8 +2,13 @@
 
 Hairer, Norsett and Wanner, *Solving Ordinary Differential Equations I* (2nd ed., 1993), the code
 DOP853; the values as tabulated in SciPy (``scipy/integrate/_ivp/dop853_coefficients.py``, BSD), kept
-here so that building a walker does not import :mod:`scipy.integrate`.
+here so that building a walker does not import :mod:`scipy.integrate`. :func:`step_function` turns
+them into one fixed step of a CasADi right-hand side.
+
+The table is data, one coefficient a line (the lines share a shape, not logic).
 """
+
+import casadi as ca
 
 #: Stage coefficients ``A[i][j]`` (lower triangular, 12 x 12), as ``{(i, j): a_ij}`` for the non-zero ones.
 A = {
@@ -74,3 +79,38 @@ B = (
     0.04471061572777259,
 )
 N_STAGES = 12
+
+
+def step_function(rhs: ca.Function, nx: int) -> ca.Function:
+    """One fixed DOP853 step ``(x, h, gamma) -> x_next`` of ``xdot = rhs(x, gamma)`` (8th order, no error estimate).
+
+    Parameters
+    ----------
+    rhs : casadi.Function
+        ``(x, gamma) -> xdot``.
+    nx : int
+        Size of the state ``x``.
+
+    Returns
+    -------
+    casadi.Function
+        ``(x, h, gamma) -> x_next``: ``h`` is the step (the unit of time of ``rhs``); tens of steps per
+        walker swing reach 1e-12.
+
+    Examples
+    --------
+    >>> x, g = ca.SX.sym("x"), ca.SX.sym("g")
+    >>> step = step_function(ca.Function("f", [x, g], [-x]), 1)  # xdot = -x
+    >>> abs(float(step(1.0, 0.1, 0.0)) - 0.9048374180359595) < 1e-13  # exp(-0.1)
+    True
+    """
+    x, h, gam = ca.SX.sym("x", nx), ca.SX.sym("h"), ca.SX.sym("gamma")
+    ks = []
+    for i in range(N_STAGES):
+        xi = x
+        for j in range(i):
+            if (i, j) in A:
+                xi = xi + h * A[i, j] * ks[j]
+        ks.append(rhs(xi, gam))
+    x_next = x + h * sum(B[i] * ks[i] for i in range(N_STAGES) if B[i] != 0.0)
+    return ca.Function("rk", [x, h, gam], [ca.cse(x_next)])

@@ -13,7 +13,8 @@ from gaitdyn.io import atomic_write
 from gaitdyn.passive.gait import PeriodicGait, find_gait, step_map
 from gaitdyn.passive.walkers import HybridWalker
 
-__all__ = ["Continuation", "continue_in_slope", "period_doubling", "bifurcation_diagram", "write_diagram_csv"]
+__all__ = ["Continuation", "BifurcationDiagram", "continue_in_slope", "period_doubling", "bifurcation_diagram",
+           "write_diagram_csv"]
 
 
 @dataclass
@@ -35,6 +36,42 @@ class Continuation:
     gaits: list
     period_doubling: float | None
     stopped: str | None = None
+
+
+@dataclass(frozen=True)
+class BifurcationDiagram:
+    """The step-to-step map iterated at each slope of a sweep.
+
+    Attributes
+    ----------
+    slope : numpy.ndarray
+        (K,) slopes, rad.
+    theta : numpy.ndarray
+        (record, K) post-impact stance angle of the recorded steps, rad; NaN where the walker fell.
+    period : numpy.ndarray
+        (record, K) step period of the recorded steps, s (dimensionless for the simplest walker);
+        NaN where the walker fell.
+    branch : Continuation or None
+        The period-one branch followed first.
+    time_unit : str
+        Unit of :attr:`period` (the walker's :attr:`~HybridWalker.time_unit`).
+    """
+
+    slope: np.ndarray
+    theta: np.ndarray
+    period: np.ndarray
+    branch: Continuation | None = None
+    time_unit: str = "s"
+
+    @property
+    def fell(self) -> np.ndarray:
+        """(K,) True at the slopes where the walker fell before the last recorded step."""
+        return ~np.all(np.isfinite(self.period), axis=0)
+
+    @property
+    def fell_at(self) -> np.ndarray:
+        """The slopes where the walker fell, rad."""
+        return self.slope[self.fell]
 
 
 def _w(g: PeriodicGait):
@@ -133,7 +170,7 @@ def period_doubling(walker: HybridWalker, lo: float, hi: float, n: int = 12) -> 
 
 
 def bifurcation_diagram(walker: HybridWalker, slopes, *, transient: int = 150, record: int = 32,
-                        perturb: float = 1e-4, progress: bool = False) -> dict:
+                        perturb: float = 1e-4, progress: bool = False) -> BifurcationDiagram:
     """Iterate the step-to-step map at each slope: period one, two, four and chaos.
 
     The period-one branch is followed first (:func:`continue_in_slope`); at each slope the map is
@@ -149,21 +186,19 @@ def bifurcation_diagram(walker: HybridWalker, slopes, *, transient: int = 150, r
     transient, record : int, keyword-only
         Steps discarded and steps kept.
     perturb : float, keyword-only
-        Perturbation of the starting state, rad.
+        Perturbation of the starting state, rad (stance leg ``+perturb``, swing leg ``-perturb``).
     progress : bool, keyword-only
         Show a progress bar over the iterated steps (on stderr).
 
     Returns
     -------
-    dict
-        ``slope`` (K,), ``theta`` and ``period`` (record, K): post-impact stance angle (rad) and step
-        period of the recorded steps (NaN where the walker fell), ``branch`` (the Continuation).
+    BifurcationDiagram
 
     Examples
     --------
     >>> from gaitdyn.passive import simplest_walker
     >>> d = bifurcation_diagram(simplest_walker(), [0.012, 0.0165], transient=60, record=4)
-    >>> [len(set(np.round(d["period"][:, j], 5))) for j in range(2)]  # period one, then period two
+    >>> [len(set(np.round(d.period[:, j], 5))) for j in range(2)]  # period one, then period two
     [1, 2]
     """
     slopes = np.asarray(slopes, float)
@@ -177,8 +212,7 @@ def bifurcation_diagram(walker: HybridWalker, slopes, *, transient: int = 150, r
         g = branch.gaits[max(i, 0)]
         z[:, j] = g.state
         taus[:, j] = g.phase_times
-    z[0] += perturb
-    z[1] += 2 * perturb if walker.name == "simplest" else -2 * perturb
+    z += walker.symmetric_perturbation(perturb)[:, None]
     theta = np.full((record, K), np.nan)
     period = np.full((record, K), np.nan)
     steps = range(transient + record)
@@ -197,25 +231,29 @@ def bifurcation_diagram(walker: HybridWalker, slopes, *, transient: int = 150, r
         if it >= transient:
             theta[it - transient] = z[0]
             period[it - transient] = np.sum(taus, axis=0)
-    return {"slope": slopes, "theta": theta, "period": period, "branch": branch}
+    return BifurcationDiagram(slopes, theta, period, branch, walker.time_unit)
 
 
-def write_diagram_csv(diagram: dict, path: str | os.PathLike) -> None:
+def write_diagram_csv(diagram: BifurcationDiagram, path: str | os.PathLike) -> None:
     """Write a bifurcation diagram as CSV: ``slope_rad, step, theta_post_rad, period``.
+
+    Slopes are written to 12 significant digits (a sweep's grid, ``0.0192`` rather than
+    ``0.019200000000000002``), angles and periods in full precision; ``nan`` rows are the steps
+    after the walker fell (:attr:`BifurcationDiagram.fell`).
 
     Examples
     --------
     >>> import tempfile, pathlib
-    >>> d = {"slope": np.array([0.01]), "theta": np.array([[0.2]]), "period": np.array([[3.9]])}
+    >>> d = BifurcationDiagram(np.array([0.0192]) + 1e-18, np.array([[0.2]]), np.array([[3.9]]))
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "b.csv"
     >>> write_diagram_csv(d, p)
     >>> p.read_text().splitlines()[1]
-    '0.01,0,0.2,3.9'
+    '0.0192,0,0.2,3.9'
     """
     with atomic_write(path) as fh:
         wr = csv.writer(fh, lineterminator="\n")
         wr.writerow(["slope_rad", "step", "theta_post_rad", "period"])
-        for j, s in enumerate(diagram["slope"]):
-            for i in range(diagram["theta"].shape[0]):
-                wr.writerow([repr(float(s)), i, repr(float(diagram["theta"][i, j])),
-                             repr(float(diagram["period"][i, j]))])
+        for j, s in enumerate(diagram.slope):
+            for i in range(diagram.theta.shape[0]):
+                wr.writerow([f"{float(s):.12g}", i, repr(float(diagram.theta[i, j])),
+                             repr(float(diagram.period[i, j]))])

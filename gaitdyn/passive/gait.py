@@ -4,7 +4,8 @@ The unknowns of a period-one gait are the post-impact state ``z`` and the durati
 every phase; the equations are ``P(z, tau) - z = 0`` and one guard per phase,
 ``g_i(x_i(tau_i)) = 0``, with the flows integrated by a fixed-step explicit Runge-Kutta method (DOP853's
 8th-order tableau) unrolled in CasADi (``mapaccum``), so the residual and its exact Jacobian
-are CasADi functions, built once per walker and cached. The fixed point is found with CasADi's Newton ``rootfinder``.
+are CasADi functions, built once per walker (:mod:`gaitdyn.passive.step_functions`). The fixed
+point is found with CasADi's Newton ``rootfinder``.
 
 The Jacobian of the Poincare map includes the effect of the event times through the implicit
 function theorem: with ``G(z, tau) = 0`` the guards, ``dtau/dz = -G_tau^-1 G_z`` and
@@ -15,64 +16,53 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import casadi as ca
 import numpy as np
 
 from gaitdyn.errors import ConvergenceError
-from gaitdyn.passive.walkers import HybridWalker, _rk4
+from gaitdyn.passive.step_functions import step_functions
+from gaitdyn.passive.walkers import HybridWalker
 
-__all__ = ["PeriodicGait", "find_gait", "step_map", "map_jacobian_fd", "simulate_step", "simulate"]
-
-
-def _functions(w: HybridWalker) -> dict:
-    """Build (once) the walker's CasADi functions: residual, its Jacobian, the rootfinder, flows."""
-    c = w.cache
-    if "residual" in c:
-        return c
-    k = len(w.phases)
-    nz = w.nx
-    for i, ph in enumerate(w.phases):
-        c[f"rk{i}"] = ph_rk = _rk4(ph.rhs, 2 * ph.nq)
-        c[f"flow{i}"] = ph_rk.mapaccum(ph.n_steps)
-
-    def flow(z0, taus, gam):
-        x, guards = z0, []
-        for i, ph in enumerate(w.phases):
-            x = c[f"flow{i}"](x, taus[i] / ph.n_steps, gam)[:, -1]
-            guards.append(ph.guard(x))
-            x = ph.impact(x, gam)
-        return x, guards
-
-    wv, gam = ca.MX.sym("w", nz + k), ca.MX.sym("gamma")
-    x, guards = flow(wv[:nz], wv[nz:], gam)
-    out = ca.vertcat(x, *guards)
-    c["step"] = ca.Function("step", [wv, gam], [out])
-    c["step_jac"] = ca.Function("step_jac", [wv, gam], [out, ca.jacobian(out, wv)])
-    c["residual"] = ca.Function("residual", [wv, gam], [ca.vertcat(x - wv[:nz], *guards)])
-    # the plain step map for iteration: guards, their time rates dg/dt = grad(g) . f at each event
-    # (a Newton step on the event times needs no sensitivities), and the events' validity
-    z0, taus = ca.MX.sym("z", nz), ca.MX.sym("tau", k)
-    x, G, Gdot, valid = z0, [], [], []
-    for i, ph in enumerate(w.phases):
-        x = c[f"flow{i}"](x, taus[i] / ph.n_steps, gam)[:, -1]
-        G.append(ph.guard(x))
-        Gdot.append(_guard_rate(ph)(x, gam))
-        valid.append(ph.valid(x, z0 if i == 0 else ca.MX.zeros(2 * ph.nq)))
-        x = ph.impact(x, gam)
-    c["step_tau"] = ca.Function("step_tau", [z0, taus, gam],
-                                [x, ca.vertcat(*G), ca.vertcat(*Gdot), ca.vertcat(*valid)])
-    if w.nx <= 4:  # flat SX for the small walkers: no MX call overhead per Runge-Kutta step
-        c["step_tau"] = c["step_tau"].expand()
-    c["rootfinder"] = ca.rootfinder("gait", "newton", c["residual"],
-                                    {"abstol": 1e-12, "max_iter": 40, "error_on_fail": False,
-                                     "show_eval_warnings": False})
-    return c
+__all__ = ["PeriodicGait", "PhaseTrajectory", "StepSimulation", "find_gait", "step_map", "map_jacobian_fd",
+           "simulate_step", "simulate"]
 
 
-def _guard_rate(ph) -> ca.Function:
-    """``(x, gamma) -> dg/dt`` along the phase's flow."""
-    xs, gs = ca.SX.sym("x", 2 * ph.nq), ca.SX.sym("gamma")
-    return ca.Function("guard_rate", [xs, gs], [ca.dot(ca.gradient(ph.guard(xs), xs), ph.rhs(xs, gs))])
+@dataclass(frozen=True)
+class PhaseTrajectory:
+    """One phase of a simulated step, ending at its event (pre-impact).
+
+    Attributes
+    ----------
+    name : str
+        The phase's name (:attr:`Phase.name`).
+    t : numpy.ndarray
+        (n,) times, s (dimensionless for the simplest walker).
+    x : numpy.ndarray
+        (n, 2 nq) states ``[q, qd]``, rad and rad/s, time on the first axis; the last row is the
+        state at the event.
+    """
+
+    name: str
+    t: np.ndarray
+    x: np.ndarray
+
+
+@dataclass(frozen=True)
+class StepSimulation:
+    """One simulated step: its phases and the next post-impact state.
+
+    Attributes
+    ----------
+    phases : tuple of PhaseTrajectory
+    end : numpy.ndarray
+        (nx,) post-impact state after the step's last impact, rad and rad/s.
+    """
+
+    phases: tuple
+    end: np.ndarray
+
+    def shifted(self, dt: float) -> StepSimulation:
+        """The same step with every time later by ``dt`` (s)."""
+        return StepSimulation(tuple(PhaseTrajectory(p.name, p.t + dt, p.x) for p in self.phases), self.end)
 
 
 @dataclass
@@ -135,7 +125,13 @@ class PeriodicGait:
 
         Compass: Goswami's ``[theta_sw, theta_st, thetadot_sw, thetadot_st]``, angles from the
         vertical. Kneed: ``[theta_st, theta_thigh, theta_shank]`` from the vertical and rates.
-        Simplest: Garcia's ``[theta, phi, thetadot, phidot]`` from the slope normal.
+        Simplest: Garcia's ``[theta, phi, thetadot, phidot]`` from the slope normal
+        (:attr:`HybridWalker.publish`).
+
+        Returns
+        -------
+        dict
+            ``labels`` (list of str) and ``state`` (list of float, rad and rad/s).
 
         Examples
         --------
@@ -144,27 +140,19 @@ class PeriodicGait:
         >>> [round(v, 3) for v in gait.published()["state"]]
         [-0.323, 0.219, -0.377, -1.092]
         """
-        z, gam = self.state, self.slope
-        if self.walker.name == "compass":
-            th_st, th_sw = z[0] - gam, z[0] + z[1] - gam
-            return {"labels": ["theta_sw", "theta_st", "thetadot_sw", "thetadot_st"],
-                    "state": [float(v) for v in (th_sw, th_st, z[2] + z[3], z[2])]}
-        if self.walker.name == "kneed":
-            a = [z[0], z[0] + z[1], z[0] + z[1] + z[2]]
-            r = [z[3], z[3] + z[4], z[3] + z[4] + z[5]]
-            return {"labels": ["theta_st", "theta_thigh", "theta_shank", "thetadot_st", "thetadot_thigh",
-                               "thetadot_shank"], "state": [float(v - gam) for v in a] + [float(v) for v in r]}
-        return {"labels": list(self.walker.labels), "state": [float(v) for v in z]}
+        if self.walker.publish is None:
+            return {"labels": list(self.walker.labels), "state": [float(v) for v in self.state]}
+        labels, values = self.walker.publish(self.state, self.slope)
+        return {"labels": list(labels), "state": [float(v) for v in values]}
 
 
-def _phase_guesses(w: HybridWalker, z, gamma):
-    sim = simulate_step(w, z, gamma)
-    return np.array([seg["t"][-1] - seg["t"][0] for seg in sim["phases"]]), sim
+def _phase_guesses(w: HybridWalker, z, gamma) -> np.ndarray:
+    """Phase durations of one simulated step from ``z``."""
+    return np.array([p.t[-1] - p.t[0] for p in simulate_step(w, z, gamma).phases])
 
 
 def _jacobian(w: HybridWalker, wv, gamma):
-    c = _functions(w)
-    out, J = c["step_jac"](wv, gamma)
+    out, J = step_functions(w).step_jac(wv, gamma)
     J = np.asarray(J)
     nz = w.nx
     Pz, Pt, Gz, Gt = J[:nz, :nz], J[:nz, nz:], J[nz:, :nz], J[nz:, nz:]
@@ -172,40 +160,36 @@ def _jacobian(w: HybridWalker, wv, gamma):
     return Pz + Pt @ dtau, np.asarray(out).ravel()
 
 
+def _phase_ends(w: HybridWalker, wv, gamma):
+    """Each phase's start and end (pre-impact) state for ``wv = [z, tau]``, with the search's fixed steps."""
+    f = step_functions(w)
+    nz = w.nx
+    x, out = wv[:nz], []
+    for i, ph in enumerate(w.phases):
+        xe = np.asarray(f.flow[i](x, wv[nz + i] / ph.n_steps, gamma)[:, -1]).ravel()
+        out.append((x, xe))
+        x = np.asarray(ph.impact(xe, gamma)).ravel()
+    return out
+
+
 def _gait_from(w, wv, gamma, residual):
-    c = _functions(w)
     nz = w.nx
     M, _ = _jacobian(w, wv, gamma)
     ev = np.linalg.eigvals(M)
     ev = ev[np.argsort(-np.abs(ev), kind="stable")]
-    # states before each impact
-    x = wv[:nz]
-    pre = []
-    for i, ph in enumerate(w.phases):
-        xs = c[f"rk{i}"].mapaccum(ph.n_steps)(x, wv[nz + i] / ph.n_steps, gamma)
-        xe = np.asarray(xs[:, -1]).ravel()
-        pre.append(xe)
-        x = np.asarray(ph.impact(xe, gamma)).ravel()
+    pre = [xe for _, xe in _phase_ends(w, wv, gamma)]
     return PeriodicGait(w, float(gamma), np.array(wv[:nz]), np.array(wv[nz:]), M, ev, float(residual), pre)
 
 
 def _check(w, wv, gamma):
     """Residual max-norm, and whether the solution is a genuine gait (positive times, valid events)."""
-    c = _functions(w)
-    r = np.asarray(c["residual"](wv, gamma)).ravel()
+    r = np.asarray(step_functions(w).residual(wv, gamma)).ravel()
     res = float(np.max(np.abs(r))) if np.all(np.isfinite(r)) else float("inf")
     nz = w.nx
     # a genuine step: finite, phases of non-trivial length, legs apart (not the standing solution)
     ok = bool(np.all(np.isfinite(wv)) and np.all(wv[nz:] > 0.02 * np.sqrt(w.l / w.g)) and abs(wv[1]) > 1e-3)
     if ok:
-        x = wv[:nz]
-        for i, ph in enumerate(w.phases):
-            xs = c[f"rk{i}"].mapaccum(ph.n_steps)(x, wv[nz + i] / ph.n_steps, gamma)
-            xe = np.asarray(xs[:, -1]).ravel()
-            if float(ph.valid(xe, x)) <= 0:
-                ok = False
-                break
-            x = np.asarray(ph.impact(xe, gamma)).ravel()
+        ok = all(float(ph.valid(xe, x)) > 0 for ph, (x, xe) in zip(w.phases, _phase_ends(w, wv, gamma), strict=True))
     return res, bool(ok)
 
 
@@ -243,7 +227,7 @@ def find_gait(walker: HybridWalker, slope: float, guess=None, *, phase_times=Non
     >>> round(float(gait.state[0]), 6), round(gait.period, 4), gait.stable
     (0.200311, 3.8825, True)
     """
-    c = _functions(walker)
+    f = step_functions(walker)
     z = np.asarray(walker.guess(slope) if guess is None else guess, dtype=float)
     last, why = float("inf"), "it diverged"
 
@@ -256,7 +240,7 @@ def find_gait(walker: HybridWalker, slope: float, guess=None, *, phase_times=Non
         if iterate:  # walk towards an attracting gait, then retry
             zi = z
             for _ in range(iterate):
-                zi = simulate_step(walker, zi, slope)["end"]
+                zi = simulate_step(walker, zi, slope).end
             yield zi, None
 
     it = starts()
@@ -264,8 +248,8 @@ def find_gait(walker: HybridWalker, slope: float, guess=None, *, phase_times=Non
         try:
             z0, taus = next(it)
             if taus is None:
-                taus, _ = _phase_guesses(walker, z0, slope)
-            wv = np.asarray(c["rootfinder"](np.concatenate([z0, taus]), slope)).ravel()
+                taus = _phase_guesses(walker, z0, slope)
+            wv = np.asarray(f.rootfinder(np.concatenate([z0, taus]), slope)).ravel()
             res, ok = _check(walker, wv, slope)
             if np.isfinite(res):
                 last = res
@@ -308,7 +292,7 @@ def step_map(walker: HybridWalker, state, slope: float, phase_times, *, tol: flo
     >>> bool(np.allclose(z, g.state, atol=1e-9))
     True
     """
-    c = _functions(walker)
+    f = step_functions(walker)
     nz, k = walker.nx, len(walker.phases)
     z = np.asarray(state, float)
     single = z.ndim == 1
@@ -316,12 +300,9 @@ def step_map(walker: HybridWalker, state, slope: float, phase_times, *, tol: flo
     K = z.shape[1]
     taus = np.asarray(phase_times, float).reshape(k, -1) * np.ones((1, K))
     gam = np.broadcast_to(np.asarray(slope, float), (K,)).reshape(1, K)
+
     def call(cols, t_in):
-        n = len(cols)
-        key = f"step_tau_map{n}"
-        if key not in c:
-            c[key] = c["step_tau"].map(n)
-        return [np.asarray(a) for a in c[key](z[:, cols], t_in, gam[:, cols])]
+        return [np.asarray(a) for a in f.step_tau_map(len(cols))(z[:, cols], t_in, gam[:, cols])]
 
     good = np.all(np.isfinite(z), axis=0) & np.all(np.isfinite(taus), axis=0)
     todo = np.flatnonzero(good)
@@ -371,8 +352,14 @@ def map_jacobian_fd(gait: PeriodicGait, *, eps: float = 1e-6) -> np.ndarray:
     return np.column_stack(cols)
 
 
-def simulate_step(walker: HybridWalker, state, slope: float, *, dt: float | None = None, t_max: float | None = None):
-    """Simulate one step from a post-impact state, detecting the events (RK4, event refined by Newton).
+def simulate_step(walker: HybridWalker, state, slope: float, *, dt: float | None = None,
+                  t_max: float | None = None) -> StepSimulation:
+    """Simulate one step from a post-impact state, detecting each phase's event.
+
+    Each phase is integrated with fixed DOP853 steps of ``dt`` (the 8th-order Dormand-Prince
+    tableau, no step-size control) until its guard crosses zero upwards where the event is valid;
+    the event time inside that last step is then refined by regula falsi on the step length (to a
+    guard of 1e-14, at most 40 iterations), and the impact map gives the next phase's start.
 
     Parameters
     ----------
@@ -382,38 +369,38 @@ def simulate_step(walker: HybridWalker, state, slope: float, *, dt: float | None
     slope : float
         rad.
     dt : float, keyword-only, optional
-        Integration step, s (default ``0.025 sqrt(l/g)``, about 1/150 of a step; DOP853 steps).
+        Integration (and sample) step, s (default ``0.025 sqrt(l/g)``, about 1/150 of a step).
     t_max : float, keyword-only, optional
-        Give up after this time per phase, s.
+        Give up after this time per phase, s (default ``20 sqrt(l/g)``).
 
     Returns
     -------
-    dict
-        ``phases``: one dict per phase with ``t`` (s, from the start of the step) and ``x`` (states,
-        time on the first axis) ending at the event (pre-impact); ``end``: the next post-impact state.
+    StepSimulation
+        One :class:`PhaseTrajectory` per phase (times from the start of the step, ending at the
+        event, pre-impact) and the next post-impact state ``end``.
 
     Raises
     ------
     ConvergenceError
-        When an event is not reached (the walker falls).
+        When an event is not reached (the walker falls: the stance leg passes the horizontal, the
+        state stops being finite, or ``t_max`` runs out).
 
     Examples
     --------
     >>> from gaitdyn.passive import simplest_walker
     >>> w = simplest_walker()
     >>> s = simulate_step(w, w.guess(0.009), 0.009)
-    >>> bool(3.5 < s["phases"][0]["t"][-1] < 4.2)
+    >>> bool(3.5 < s.phases[0].t[-1] < 4.2)
     True
     """
-    c = _functions(walker)
+    f = step_functions(walker)
     scale = np.sqrt(walker.l / walker.g)
     dt = dt or 0.025 * scale
     t_max = t_max or 20.0 * scale
     x = np.asarray(state, float)
     t = 0.0
     phases = []
-    for i, ph in enumerate(walker.phases):
-        rk = c[f"rk{i}"]
+    for rk, ph in zip(f.rk, walker.phases, strict=True):
         x_start = x.copy()
         ts, xs = [t], [x]
         g_prev = float(ph.guard(x))
@@ -424,7 +411,7 @@ def simulate_step(walker: HybridWalker, state, slope: float, *, dt: float | None
             if not np.all(np.isfinite(xn)) or t - t0 > t_max or abs(xn[0]) > np.pi / 2:
                 raise ConvergenceError(f"the {walker.name} walker fell: no {ph.name} event within {t - t0:.3g} s")
             if g_prev < 0 <= gn and float(ph.valid(xn, x_start)) > 0:
-                # refine the event inside this step by the secant method on h
+                # the event lies inside this step: regula falsi on the step length h, bracket [lo, hi]
                 lo, hi, glo, ghi = 0.0, dt, g_prev, gn
                 h = dt * glo / (glo - ghi)
                 for _ in range(40):
@@ -445,33 +432,38 @@ def simulate_step(walker: HybridWalker, state, slope: float, *, dt: float | None
             t += dt
             ts.append(t)
             xs.append(x)
-        phases.append({"t": np.array(ts), "x": np.array(xs), "name": ph.name})
+        phases.append(PhaseTrajectory(ph.name, np.array(ts), np.array(xs)))
         x = np.asarray(ph.impact(xs[-1], slope)).ravel()
-    return {"phases": phases, "end": x}
+    return StepSimulation(tuple(phases), x)
 
 
-def simulate(walker: HybridWalker, state, slope: float, n_steps: int, *, dt: float | None = None) -> list:
+def simulate(walker: HybridWalker, state, slope: float, n_steps: int, *,
+             dt: float | None = None) -> list[StepSimulation]:
     """Simulate ``n_steps`` steps from a post-impact state (see :func:`simulate_step`).
 
     Returns
     -------
-    list of dict
-        One :func:`simulate_step` result per step, times from the start of the first step.
+    list of StepSimulation
+        One per step, times from the start of the first step.
+
+    Raises
+    ------
+    ConvergenceError
+        When the walker falls.
 
     Examples
     --------
     >>> from gaitdyn.passive import simplest_walker
     >>> w = simplest_walker()
-    >>> len(simulate(w, w.guess(0.009), 0.009, 2))
-    2
+    >>> steps = simulate(w, w.guess(0.009), 0.009, 2)
+    >>> len(steps), bool(steps[1].phases[0].t[0] == steps[0].phases[-1].t[-1])
+    (2, True)
     """
     out, t0 = [], 0.0
     x = np.asarray(state, float)
     for _ in range(n_steps):
-        s = simulate_step(walker, x, slope, dt=dt)
-        for ph in s["phases"]:
-            ph["t"] = ph["t"] + t0
-        t0 = s["phases"][-1]["t"][-1]
+        s = simulate_step(walker, x, slope, dt=dt).shifted(t0)
+        t0 = s.phases[-1].t[-1]
         out.append(s)
-        x = s["end"]
+        x = s.end
     return out

@@ -42,12 +42,16 @@ and letting ``m/m_c -> 0`` gives Garcia's ``theta'' = (g/l) sin(theta - gamma)``
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
-from gaitdyn.models.walkers import CompassParams, KneedParams
+from gaitdyn.models.walkers import CompassParams, KneedParams, compass_floating, kneed_floating
 from gaitdyn.passive.lagrange import EquationsOfMotion, PointMass, angular_momentum, lagrangian_eom
+
+if TYPE_CHECKING:
+    from gaitdyn.passive.step_functions import StepFunctions
 
 __all__ = ["Phase", "HybridWalker", "simplest_walker", "compass_walker", "kneed_walker",
            "seed_compass_residuals", "garcia_general_eom", "WALKERS"]
@@ -96,6 +100,9 @@ class Phase:
 class HybridWalker:
     """A passive walker: its phases in order (the last impact leads back to the first phase).
 
+    Everything that differs between walkers is a field here, so the gait search, the replay and
+    the command line never ask a walker its name.
+
     Attributes
     ----------
     name : str
@@ -112,8 +119,23 @@ class HybridWalker:
         ``guess(gamma) -> x0``, a rough post-impact state.
     time_guess : callable or None
         ``time_guess(gamma) -> tau``, rough phase durations (s).
-    cache : dict
-        Compiled CasADi functions (filled lazily by :mod:`gaitdyn.passive.gait`).
+    swing_sign : int
+        The swing leg's angle from the slope normal is ``x[0] + swing_sign * x[1]`` (+1: the second
+        coordinate is the hip angle; -1: Garcia's ``phi = theta_st - theta_sw``).
+    time_unit, length_unit : str
+        Units of the phase times and lengths (``"s"``, ``"m"``; ``"sqrt(l/g)"``, ``"l"`` when
+        dimensionless).
+    publish : callable or None
+        ``publish(state, gamma) -> (labels, values)``: the post-impact state in the convention of
+        the walker's reference paper; None when that is the walker's own (:attr:`labels`).
+    floating_model : callable
+        ``floating_model() -> str``: URDF of the walker with a planar floating base at the hip (the
+        replay model), knees included when the walker has them.
+    short_guess : callable or None
+        ``short_guess(gamma) -> (x0, tau)``: a start for a second, short-period gait, where one is known.
+    compiled : StepFunctions or None
+        The compiled CasADi step functions (built on first use by
+        :func:`gaitdyn.passive.step_functions.step_functions`).
     """
 
     name: str
@@ -125,32 +147,58 @@ class HybridWalker:
     params: object
     guess: object
     time_guess: object = None
-    cache: dict = field(default_factory=dict, repr=False)
+    swing_sign: int = 1
+    time_unit: str = "s"
+    length_unit: str = "m"
+    publish: object = None
+    floating_model: object = None
+    short_guess: object = None
+    compiled: StepFunctions | None = field(default=None, repr=False, compare=False)
 
     @property
     def nx(self) -> int:
         """Size of the post-impact state."""
         return 2 * self.phases[0].nq
 
+    @property
+    def has_knees(self) -> bool:
+        """Whether the legs have knees (a knee-strike phase before heel strike)."""
+        return "knee" in self.labels
 
-def _rk4(rhs: ca.Function, nx: int) -> ca.Function:
-    """One fixed step ``(x, h, gamma) -> x_next`` of an explicit Runge-Kutta method.
+    def leg_angles(self, x) -> tuple:
+        """Stance and swing leg angles from the slope normal (rad) and the swing knee (rad, 0 when locked).
 
-    The 12-stage, 8th-order Dormand-Prince tableau (DOP853, :mod:`gaitdyn.passive._dop853`):
-    tens of steps per swing reach 1e-12.
-    """
-    from gaitdyn.passive import _dop853 as dc
+        Parameters
+        ----------
+        x : array_like
+            (n, 2 nq) states of any phase, time on the first axis.
 
-    x, h, gam = ca.SX.sym("x", nx), ca.SX.sym("h"), ca.SX.sym("gamma")
-    ks = []
-    for i in range(dc.N_STAGES):
-        xi = x
-        for j in range(i):
-            if (i, j) in dc.A:
-                xi = xi + h * dc.A[i, j] * ks[j]
-        ks.append(rhs(xi, gam))
-    x_next = x + h * sum(dc.B[i] * ks[i] for i in range(dc.N_STAGES) if dc.B[i] != 0.0)
-    return ca.Function("rk", [x, h, gam], [ca.cse(x_next)])
+        Returns
+        -------
+        theta_st, theta_sw, knee : numpy.ndarray
+            (n,) each; ``theta_sw`` is the thigh's angle for a kneed walker.
+
+        Examples
+        --------
+        >>> th_st, th_sw, knee = simplest_walker().leg_angles([[0.2, 0.4, 0.0, 0.0]])
+        >>> float(th_st[0]), float(th_sw[0]), float(knee[0])  # Garcia's phi = theta_st - theta_sw
+        (0.2, -0.2, 0.0)
+        """
+        x = np.atleast_2d(np.asarray(x, float))
+        knee = x[:, 2] if x.shape[1] == 6 else np.zeros(len(x))
+        return x[:, 0], x[:, 0] + self.swing_sign * x[:, 1], knee
+
+    def symmetric_perturbation(self, eps: float) -> np.ndarray:
+        """A post-impact state change: stance leg ``+eps``, swing leg ``-eps`` (rad), rates unchanged.
+
+        Examples
+        --------
+        >>> compass_walker().symmetric_perturbation(1e-4).tolist()
+        [0.0001, -0.0002, 0.0, 0.0]
+        """
+        dz = np.zeros(self.nx)
+        dz[0], dz[1] = eps, -2 * self.swing_sign * eps
+        return dz
 
 
 def _up(angle):
@@ -254,8 +302,14 @@ def compass_walker(params: CompassParams | None = None, *, g: float = 9.8, n_ste
         return np.array([alpha, -2 * alpha, -1.09 * s / np.sqrt(9.8) * alpha / 0.27,
                          0.714 * s / np.sqrt(9.8) * alpha / 0.27])
 
+    def goswami(z, gamma):
+        # Goswami's [theta_sw, theta_st, rates], angles from the vertical
+        th_st, th_sw = z[0] - gamma, z[0] + z[1] - gamma
+        return ("theta_sw", "theta_st", "thetadot_sw", "thetadot_st"), (th_sw, th_st, z[2] + z[3], z[2])
+
     return HybridWalker("compass", [phase], ("theta_st", "hip", "theta_st_dot", "hip_dot"), g, l,
-                        2 * p.m + p.m_H, p, guess, lambda gamma: [0.7347 * np.sqrt(9.8 / g * l)])
+                        2 * p.m + p.m_H, p, guess, lambda gamma: [0.7347 * np.sqrt(9.8 / g * l)],
+                        publish=goswami, floating_model=lambda: compass_floating(p.m, p.m_H, p.a, p.b))
 
 
 def kneed_walker(params: KneedParams | None = None, *, g: float = 9.8, n_steps: tuple = (30, 20)) -> HybridWalker:
@@ -316,10 +370,19 @@ def kneed_walker(params: KneedParams | None = None, *, g: float = 9.8, n_steps: 
         f = (max(gamma, 1e-4) / 0.05036852) ** (1 / 3)
         return np.array([0.2381 * f, -0.4761 * f, 0.0, -1.1014, 1.0615, 0.0])
 
+    def hsu_chen(z, gamma):
+        # [theta_st, theta_thigh, theta_shank] from the vertical, and their rates
+        a = (z[0], z[0] + z[1], z[0] + z[1] + z[2])
+        r = (z[3], z[3] + z[4], z[3] + z[4] + z[5])
+        return (("theta_st", "theta_thigh", "theta_shank", "thetadot_st", "thetadot_thigh", "thetadot_shank"),
+                tuple(v - gamma for v in a) + r)
+
     return HybridWalker("kneed", [three, two],
                         ("theta_st", "hip", "knee", "theta_st_dot", "hip_dot", "knee_dot"), g, l,
                         2 * (p.m_s + p.m_t) + p.m_h, p, guess,
-                        lambda gamma: [0.3488 * np.sqrt(9.8 / g * l), 0.2158 * np.sqrt(9.8 / g * l)])
+                        lambda gamma: [0.3488 * np.sqrt(9.8 / g * l), 0.2158 * np.sqrt(9.8 / g * l)],
+                        publish=hsu_chen,
+                        floating_model=lambda: kneed_floating(p.m_h, p.m_t, p.m_s, p.a1, p.b1, p.a2, p.b2))
 
 
 def simplest_walker(*, n_steps: int = 30) -> HybridWalker:
@@ -367,8 +430,11 @@ def simplest_walker(*, n_steps: int = 30) -> HybridWalker:
         gamma = max(gamma, 1e-5)
         return [3.812092 + 1.579129 * gamma ** (2 / 3) + 0.932019 * gamma ** (4 / 3)]
 
+    # massless legs of length 1, replayed with the compass geometry
     return HybridWalker("simplest", [phase], ("theta", "phi", "theta_dot", "phi_dot"), 1.0, 1.0, float("nan"),
-                        None, guess, time_guess)
+                        None, guess, time_guess, swing_sign=-1, time_unit="sqrt(l/g)", length_unit="l",
+                        floating_model=lambda: compass_floating(1e-3, 1.0, 0.5, 0.5),
+                        short_guess=lambda gamma: (guess(gamma, short=True), [3.1]))
 
 
 WALKERS = {"simplest": simplest_walker, "compass": compass_walker, "kneed": kneed_walker}

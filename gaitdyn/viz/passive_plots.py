@@ -12,19 +12,19 @@ from gaitdyn.viz.plots import save_png
 __all__ = ["plot_bifurcation", "plot_limit_cycle"]
 
 
-def plot_bifurcation(diagram: dict, path: str | os.PathLike | None = None, *, title: str = "",
-                     time_unit: str = "s") -> Figure:
+def plot_bifurcation(diagram, path: str | os.PathLike | None = None, *, title: str = "",
+                     time_unit: str | None = None) -> Figure:
     """Step period of the recorded steps against slope (the period-doubling cascade), as PNG.
 
     Parameters
     ----------
-    diagram : dict
-        From :func:`gaitdyn.passive.bifurcation_diagram` (``slope`` rad, ``period``), optionally
-        with ``branch`` (its period-doubling slope is marked).
+    diagram : BifurcationDiagram
+        From :func:`gaitdyn.passive.continuation.bifurcation_diagram` (``slope`` rad, ``period``);
+        the period-doubling slope of its ``branch``, when there is one, is marked.
     path : path-like, optional
         PNG file.
-    time_unit : str
-        Unit of the step period (``s``; the simplest walker's is ``sqrt(l/g)``).
+    time_unit : str, keyword-only, optional
+        Unit of the step period; the diagram's own (``s``; the simplest walker's ``sqrt(l/g)``) by default.
 
     Returns
     -------
@@ -33,23 +33,25 @@ def plot_bifurcation(diagram: dict, path: str | os.PathLike | None = None, *, ti
     Examples
     --------
     >>> import tempfile, pathlib
-    >>> d = {"slope": np.array([0.01, 0.02]), "period": np.array([[3.9, 3.8], [3.9, 3.7]])}
+    >>> from gaitdyn.passive.continuation import BifurcationDiagram
+    >>> per = np.array([[3.9, 3.8], [3.9, 3.7]])
+    >>> d = BifurcationDiagram(np.array([0.01, 0.02]), 0.2 + 0 * per, per)
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "b.png"
     >>> plot_bifurcation(d, p).axes[0].get_ylabel()
     'step period (s)'
     """
     fig = Figure(figsize=(7, 4.5))
     ax = fig.add_subplot()
-    s = np.asarray(diagram["slope"])
-    per = np.asarray(diagram["period"])
+    s = np.asarray(diagram.slope)
+    per = np.asarray(diagram.period)
     ax.plot(np.broadcast_to(s, per.shape).ravel(), per.ravel(), "k.", markersize=1.5)
-    branch = diagram.get("branch")
-    if branch is not None and getattr(branch, "period_doubling", None):
+    branch = diagram.branch
+    if branch is not None and branch.period_doubling is not None:
         ax.axvline(branch.period_doubling, color="C3", lw=0.8, ls="--",
                    label=f"period doubling, slope {branch.period_doubling:.5f} rad")
         ax.legend(loc="best", fontsize=8)
     ax.set_xlabel("slope (rad)")
-    ax.set_ylabel(f"step period ({time_unit})")
+    ax.set_ylabel(f"step period ({time_unit or diagram.time_unit})")
     ax.set_title(title or "Bifurcation diagram")
     fig.tight_layout()
     if path is not None:
@@ -63,13 +65,13 @@ def plot_limit_cycle(steps: list, path: str | os.PathLike | None = None, *,
 
     Parameters
     ----------
-    steps : list of dict
+    steps : list of StepSimulation
         From :func:`gaitdyn.passive.simulate`: the stance angle ``x[:, 0]`` and the walker's second
         coordinate (hip angle; Garcia's ``phi`` for the simplest walker), rad, against their rates.
     path : path-like, optional
         PNG file.
-    time_unit : str
-        Time unit of the rates (``s``; the simplest walker's is ``sqrt(l/g)``).
+    time_unit : str, keyword-only
+        Time unit of the rates (``s``; the simplest walker's is ``sqrt(l/g)``, its ``time_unit``).
 
     Returns
     -------
@@ -88,8 +90,8 @@ def plot_limit_cycle(steps: list, path: str | os.PathLike | None = None, *,
     fig = Figure(figsize=(5.5, 4.5))
     ax = fig.add_subplot()
     for step in steps:
-        for ph in step["phases"]:
-            x = ph["x"]
+        for ph in step.phases:
+            x = ph.x
             nq = x.shape[1] // 2
             ax.plot(x[:, 0], x[:, nq], color="C0", lw=1)
             ax.plot(x[:, 1], x[:, nq + 1], color="C1", lw=1)
