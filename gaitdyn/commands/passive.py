@@ -44,18 +44,21 @@ def add_parser(sub) -> argparse.ArgumentParser:
     # number (argparse's own test, from Python 3.13 on, is this one)
     p._negative_number_matcher = re.compile(r"^-\.?\d")
     p.add_argument("walker", choices=tuple(PARAMS))
-    p.add_argument("--slope", required=True, help="slope with its unit, e.g. 3deg, 0.009rad; negative: uphill")
-    p.add_argument("--params", default="", help="k=v,... walker parameters (compass: m,m_H,a,b,g; "
+    p.add_argument("--slope", required=True, metavar="ANGLE",
+                   help="slope with its unit, e.g. 3deg, 0.009rad; negative: uphill")
+    p.add_argument("--params", default="", metavar="K=V,...", help="k=v,... walker parameters (compass: m,m_H,a,b,g; "
                    "kneed: m_h,m_t,m_s,a1,b1,a2,b2,g; kg, m, m/s^2; positive)")
     p.add_argument("--short", action="store_true", help="simplest walker: the short-period gait")
-    p.add_argument("--sweep", help="START:STOP:STEP with a unit (on STEP, or the same on each), e.g. "
+    p.add_argument("--sweep", metavar="START:STOP:STEP",
+                   help="a unit on STEP (or the same on each), e.g. "
                    "0.012:0.0195:0.0001rad: continuation and bifurcation diagram (PNG+CSV), "
                    f"at most {MAX_SWEEP} slopes")
-    p.add_argument("--transient", default="300", help="sweep: steps discarded per slope (default 300; "
+    p.add_argument("--transient", default="300", metavar="N", help="sweep: steps discarded per slope (default 300; "
                    f"0 to {INT_BOUNDS['--transient'][1]})")
-    p.add_argument("--record", default="32", help="sweep: steps kept per slope (default 32; "
+    p.add_argument("--record", default="32", metavar="N", help="sweep: steps kept per slope (default 32; "
                    f"1 to {INT_BOUNDS['--record'][1]})")
-    p.add_argument("--steps", help=f"simulate N steps from the fixed point (1 to {INT_BOUNDS['--steps'][1]}): "
+    p.add_argument("--steps", metavar="N",
+                   help=f"simulate N steps from the fixed point (1 to {INT_BOUNDS['--steps'][1]}): "
                    "STEM.npz (trajectory) and STEM_limit_cycle.png (phase portrait)")
     p.add_argument("--replay", action="store_true", help="with --steps: also write STEM.html, the 3-D replay")
     p.add_argument("-o", "--output", help="output stem: STEM.csv + STEM.png (sweep), STEM.npz (steps); "

@@ -114,7 +114,7 @@ class PeriodicGait:
 
     @property
     def step_length(self) -> float:
-        """Distance between the feet at heel strike, along the slope, m."""
+        """Distance between the feet at heel strike, along the slope, m (the walker's ``length_unit``)."""
         ph = self.walker.phases[-1]
         pts = np.asarray(ph.points(self.pre_impact[-1]))
         j = ph.point_names.index("swing_foot")
