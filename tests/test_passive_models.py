@@ -78,3 +78,20 @@ def test_non_physical_parameters_refused():
         compass_walker(CompassParams(m=-1.0))
     with pytest.raises(ModelError):
         KneedParams(a1=0.0)
+
+
+def test_dop853_tableau_is_scipys_and_eighth_order():
+    from scipy.integrate._ivp import dop853_coefficients as ref
+
+    from gaitdyn.passive import _dop853 as dop
+
+    A = np.zeros((dop.N_STAGES, dop.N_STAGES))
+    for (i, j), a in dop.A.items():
+        A[i, j] = a
+    assert np.array_equal(A, ref.A[:ref.N_STAGES, :ref.N_STAGES]) and np.array_equal(dop.B, ref.B)
+    # one step of xdot = -x against exp(-h): the local error falls like h^9
+    x, g = ca.SX.sym("x"), ca.SX.sym("g")
+    step = dop.step_function(ca.Function("f", [x, g], [-x]), 1)
+    err = [abs(float(step(1.0, h, 0.0)) - np.exp(-h)) for h in (0.5, 0.25)]
+    print(f"DOP853 local errors {err}, ratio {err[0] / err[1]:.0f} (2^9 = 512)")
+    assert 2 ** 8.5 < err[0] / err[1] < 2 ** 9.5
