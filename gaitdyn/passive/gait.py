@@ -409,7 +409,8 @@ def simulate_step(walker: HybridWalker, state, slope: float, *, dt: float | None
             xn = np.asarray(rk(x, dt, slope)).ravel()
             gn = float(ph.guard(xn))
             if not np.all(np.isfinite(xn)) or t - t0 > t_max or abs(xn[0]) > np.pi / 2:
-                raise ConvergenceError(f"the {walker.name} walker fell: no {ph.name} event within {t - t0:.3g} s")
+                raise ConvergenceError(f"the {walker.name} walker fell: no {ph.name} event within {t - t0:.3g} "
+                                       f"{walker.time_unit}")
             if g_prev < 0 <= gn and float(ph.valid(xn, x_start)) > 0:
                 # the event lies inside this step: regula falsi on the step length h, bracket [lo, hi]
                 lo, hi, glo, ghi = 0.0, dt, g_prev, gn
