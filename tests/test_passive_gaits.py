@@ -100,3 +100,13 @@ def test_no_gait_is_a_clear_error(simplest, compass):
         find_gait(simplest, 0.05)
     with pytest.raises(ConvergenceError, match="no periodic gait found near this guess"):
         find_gait(compass, np.deg2rad(30))
+
+
+def test_walker_without_replay_model_is_refused(compass):
+    import dataclasses
+
+    from gaitdyn.errors import ModelError
+
+    bare = dataclasses.replace(compass, floating_model=None)
+    with pytest.raises(ModelError, match="the compass walker has no replay model"):
+        walk(find_gait(bare, 0.05), 1)

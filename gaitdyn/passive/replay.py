@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitdyn.errors import ModelError
 from gaitdyn.passive.gait import PeriodicGait, simulate
 from gaitdyn.trajectory import Trajectory
 
@@ -41,6 +42,13 @@ def walk(gait: PeriodicGait, n_steps: int, *, dt: float | None = None) -> Trajec
         ``q`` of the floating model: ``[x_hip, y_hip, cos, sin, hip_b, (knee_a, knee_b)]`` (m, rad),
         leg A's absolute angle from the vertical; ``slope`` in rad.
 
+    Raises
+    ------
+    ModelError
+        When the walker has no replay model (:attr:`HybridWalker.floating_model`).
+    ConvergenceError
+        When the walker falls.
+
     Examples
     --------
     >>> from gaitdyn.passive import find_gait, compass_walker
@@ -49,6 +57,8 @@ def walk(gait: PeriodicGait, n_steps: int, *, dt: float | None = None) -> Trajec
     (5, 0.05)
     """
     w, gam = gait.walker, gait.slope
+    if w.floating_model is None:
+        raise ModelError(f"the {w.name} walker has no replay model (its floating_model is None)")
     steps = simulate(w, gait.state, gam, n_steps, dt=dt)
     R = _rot(gam)
     times, qs = [], []

@@ -41,6 +41,7 @@ and letting ``m/m_c -> 0`` gives Garcia's ``theta'' = (g/l) sin(theta - gamma)``
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -128,7 +129,7 @@ class HybridWalker:
     publish : callable or None
         ``publish(state, gamma) -> (labels, values)``: the post-impact state in the convention of
         the walker's reference paper; None when that is the walker's own (:attr:`labels`).
-    floating_model : callable
+    floating_model : callable or None
         ``floating_model() -> str``: URDF of the walker with a planar floating base at the hip (the
         replay model), knees included when the walker has them.
     short_guess : callable or None
@@ -145,14 +146,14 @@ class HybridWalker:
     l: float
     total_mass: float
     params: object
-    guess: object
-    time_guess: object = None
+    guess: Callable
+    time_guess: Callable | None = None
     swing_sign: int = 1
     time_unit: str = "s"
     length_unit: str = "m"
-    publish: object = None
-    floating_model: object = None
-    short_guess: object = None
+    publish: Callable | None = None
+    floating_model: Callable[[], str] | None = None
+    short_guess: Callable | None = None
     compiled: StepFunctions | None = field(default=None, repr=False, compare=False)
 
     @property
