@@ -238,8 +238,8 @@ def format_gait(gait) -> str:
     """The gait as text: fixed point, step period, step length, eigenvalues, stability."""
     w = gait.walker
     lines = [f"{w.name} walker, slope {gait.slope:.8g} rad ({math.degrees(gait.slope):.5g} deg)",
-             "post-impact fixed point (angles from the slope normal, rad; rates rad/s):"]
-    lines += [f"  {n:14s} {v: .10f}" for n, v in zip(w.labels, gait.state, strict=True)]
+             f"post-impact fixed point (angles from the slope normal, rad; rates rad/{w.time_unit}):"]
+    lines += [f"  {n:14s} {round(v, 10) + 0.0: .10f}" for n, v in zip(w.labels, gait.state, strict=True)]  # no -0.0
     if w.publish is not None:
         pub = gait.published()
         lines.append("  published convention (angles from the vertical): "
