@@ -1,11 +1,16 @@
 """Dynamics on Pinocchio, batched over the frames of a trial.
 
-- :mod:`~gaitdyn.dynamics.inverse`: joint moments, residual, joint reactions and segment
-  accelerations (:func:`inverse_dynamics`, :func:`clinical_moments`);
+Model-agnostic (any Pinocchio model):
+
+- :mod:`~gaitdyn.dynamics.batch`: ABA, CRBA, nonlinear effects, energies, whole-body CoM;
 - :mod:`~gaitdyn.dynamics.contacts`: ground reactions as :class:`ContactLoad`;
-- :mod:`~gaitdyn.dynamics.coordinates`: absolute segment angles and root position <-> q, v, a;
-- :mod:`~gaitdyn.dynamics.derivatives`: central-difference and spline derivatives;
-- :mod:`~gaitdyn.dynamics.batch`: ABA, CRBA, nonlinear effects, energies, whole-body CoM.
+- :mod:`~gaitdyn.dynamics.frames`: checks of per-frame arrays.
+
+Planar models only (:mod:`gaitdyn.dynamics.planar`, re-exported here):
+
+- :mod:`~gaitdyn.dynamics.planar.inverse`: joint moments, residual, joint reactions and segment
+  accelerations (:func:`inverse_dynamics`, :func:`clinical_moments`);
+- :mod:`~gaitdyn.dynamics.planar.coordinates`: absolute segment angles and root position <-> q, v, a.
 
 >>> from gaitdyn.anthropometry import segment_parameters
 >>> from gaitdyn.models import leg3, load
@@ -16,6 +21,7 @@
 
 import numpy as np  # noqa: F401  (used by the docstring example)
 
+from gaitdyn.dynamics import planar
 from gaitdyn.dynamics.batch import (
     CenterOfMass,
     center_of_mass,
@@ -26,49 +32,17 @@ from gaitdyn.dynamics.batch import (
     potential_energy,
 )
 from gaitdyn.dynamics.contacts import ContactLoad, contact_generalized_forces
-from gaitdyn.dynamics.coordinates import (
-    PlanarState,
-    planar_state,
-    q_to_segments,
-    segment_accelerations_to_a,
-    segment_names,
-    segment_velocities_to_v,
-    segments_to_q,
-    v_to_segment_velocities,
-)
-from gaitdyn.dynamics.derivatives import central_difference, differentiate, spline_derivative
-from gaitdyn.dynamics.inverse import (
-    RESIDUAL_NAMES,
-    InverseDynamics,
-    InverseDynamicsResult,
-    clinical_moments,
-    inverse_dynamics,
-)
+from gaitdyn.dynamics.planar import *  # noqa: F403  (the planar names, re-exported)
 
 __all__ = [
-    "RESIDUAL_NAMES",
     "CenterOfMass",
     "ContactLoad",
-    "InverseDynamics",
-    "InverseDynamicsResult",
-    "PlanarState",
     "center_of_mass",
-    "central_difference",
-    "clinical_moments",
     "contact_generalized_forces",
-    "differentiate",
     "forward_dynamics",
-    "inverse_dynamics",
     "kinetic_energy",
     "mass_matrix",
     "nonlinear_effects",
-    "planar_state",
     "potential_energy",
-    "q_to_segments",
-    "segment_accelerations_to_a",
-    "segment_names",
-    "segment_velocities_to_v",
-    "segments_to_q",
-    "spline_derivative",
-    "v_to_segment_velocities",
+    *planar.__all__,
 ]
