@@ -46,3 +46,7 @@ class ConvergenceError(GaitdynError, RuntimeError):
 
 class SettingsError(GaitdynError, ValueError):
     """A job option or a settings file outside what gaitdyn accepts (a cutoff <= 0, an unknown key)."""
+
+
+class ImplausibleResultError(GaitdynError, ValueError):
+    """A computed result no human body gives (a joint moment of 50 N·m/kg): its inputs are wrong."""

@@ -45,3 +45,14 @@ def synthetic_files(synthetic_trial, tmp_path_factory):
     from gaitdyn.datasets import write_trial
 
     return write_trial(synthetic_trial, tmp_path_factory.mktemp("synthetic") / "trial")
+
+
+@pytest.fixture(scope="session")
+def opensim_inputs(tmp_path_factory):
+    """ik.mot, grf.mot and model.urdf (text) that ``gaitdyn moments`` wrote for a real Vicon trial."""
+    from gaitdyn.cli import main
+
+    out = tmp_path_factory.mktemp("opensim") / "result"
+    trial = shared_path("data", "c3d", "c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d")
+    assert main(["moments", str(trial), "--no-plots", "-o", str(out)]) == 0
+    return {name: (out / name).read_text() for name in ("ik.mot", "grf.mot", "model.urdf")}

@@ -22,7 +22,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pytest
 from conftest import shared_path
 from fuzz_cases import c3d_cases, opensim_cases, urdf_cases
 
@@ -115,17 +114,6 @@ def test_fuzz_c3d(tmp_path):
     counts, bad = _judge(cases, results)
     _report("C3D", cases, results, counts)
     assert not bad, f"{len(bad)} of {len(cases)} cases misbehaved:\n" + "\n".join(bad)
-
-
-@pytest.fixture(scope="module")
-def opensim_inputs(tmp_path_factory):
-    """ik.mot, grf.mot and model.urdf that ``gaitdyn moments`` wrote for a real trial."""
-    from gaitdyn.cli import main
-
-    out = tmp_path_factory.mktemp("opensim") / "result"
-    trial = shared_path("data", "c3d", C3D_FILES[0])
-    assert main(["moments", str(trial), "--no-plots", "-o", str(out)]) == 0
-    return {name: (out / name).read_text() for name in ("ik.mot", "grf.mot", "model.urdf")}
 
 
 def _opensim_case(tmp, cases, case_id, files, argv_extra=()):

@@ -2,9 +2,15 @@
 
 What the reader does with the file, in order:
 
+- structure: the header and parameter section are checked in Python before ezc3d reads the file
+  (:func:`gaitdyn.mocap.c3d_check.check_c3d`: a malformed record would crash the native reader),
+  then the parameter values (rates, scales, plate types and channels:
+  :func:`~gaitdyn.mocap.c3d_check.check_parameters`);
+
 - markers: POINT:LABELS (+ LABELS2, LABELS3 …) truncated to POINT:USED, empty labels named
   ``POINT<i>``, repeated labels made unique with ``_2``, ``_3`` suffixes; converted to metres with
-  POINT:UNITS; samples with a negative residual are NaN (ezc3d's convention). Labels listed in
+  POINT:UNITS; samples with a negative residual are NaN (ezc3d's convention), and so are samples
+  not finite or more than 10 km from the lab origin (damaged data). Labels listed in
   POINT:ANGLES/FORCES/MOMENTS/POWERS are model outputs, not markers: they go to
   :attr:`Trial.model_outputs`, unconverted.
 - time: ``(first_frame + i) / point_rate`` with ezc3d's 0-based first frame (header first field −
@@ -22,6 +28,8 @@ What the reader does with the file, in order:
   point period centred on each point frame (:func:`gaitdyn.processing.filters.resample_to_points`);
   the centre of pressure and free moment are then computed from the resampled force and moment
   (never averaged themselves), and set to NaN where the vertical force is at most the threshold.
+  A plate force beyond 20 kN (no human load) is refused as a calibration error; a loaded plate's
+  geometry must be that of a plate (:func:`~gaitdyn.mocap.c3d_check.check_plate_geometry`).
 - events: EVENT:CONTEXTS/LABELS/TIMES, times as [minutes, seconds] rows; an empty label with a
   context such as ``LHS``/``RTO`` becomes ('Foot Strike', 'Left') / ('Foot Off', 'Right').
 - PROCESSING:Bodymass (kg) and Height (mm when > 3, else m) become subject mass and height.
@@ -37,11 +45,17 @@ import numpy as np
 
 from gaitdyn.conventions import Side
 from gaitdyn.errors import FileFormatError
+from gaitdyn.mocap.c3d_check import check_c3d, check_parameters, check_plate_geometry
 from gaitdyn.mocap.labels import LENGTH_UNITS, unique_labels
 from gaitdyn.mocap.trial import Event, ForcePlate, Trial, centre_of_pressure
 from gaitdyn.processing.filters import resample_to_points
 
 __all__ = ["read_c3d", "unique_labels", "LENGTH_UNITS"]
+
+#: N: no human load on a force plate reaches it (about 25 body weights); more is a calibration error.
+MAX_PLATE_FORCE = 20e3
+#: m: a marker farther from the lab origin is a damaged sample, read as missing.
+MAX_MARKER_DISTANCE = 1e4
 
 _SHORT_EVENTS = {"HS": "Foot Strike", "FS": "Foot Strike", "TO": "Foot Off", "FO": "Foot Off"}
 
@@ -147,9 +161,14 @@ def _plate(pl, k, params, analog_units, markers_mean, ratio, n_frames, threshold
     force = resample_to_points(np.asarray(pl["force"], float).T, ratio)[:n_frames]
     moment = resample_to_points(np.asarray(pl["moment"], float).T, ratio)[:n_frames] * lscale
     corners = np.asarray(pl["corners"], float).T * lscale
+    origin = np.asarray(pl["origin"], float) * lscale
+    _check_force(force, k, path)
+    if (np.linalg.norm(force, axis=1) > threshold).any():  # unused plates may carry garbage geometry
+        check_plate_geometry(corners, origin, k, str(path), plate_type=ptype)
     centre = corners.mean(axis=0)
     n = np.cross(corners[0] - corners[1], corners[0] - corners[3])
-    n /= np.linalg.norm(n)
+    with np.errstate(invalid="ignore", divide="ignore"):  # an unloaded plate's degenerate corners: n is NaN
+        n /= np.linalg.norm(n)
     if markers_mean is not None and np.dot(markers_mean - centre, n) < 0:
         n = -n  # the body is above the plate
     fn = force @ n
@@ -158,8 +177,17 @@ def _plate(pl, k, params, analog_units, markers_mean, ratio, n_frames, threshold
         force, moment, fn = -force, -moment, -fn
     cop, free = centre_of_pressure(force, moment, centre, n, threshold)
     moment = moment + np.cross(centre, force)  # about the lab origin
-    origin = np.asarray(pl["origin"], float) * lscale
     return ForcePlate(force, moment, free, cop, corners, origin, ptype, threshold)
+
+
+def _check_force(force, k, path) -> None:
+    """Refuse a plate force no human load gives: its calibration or scaling is wrong."""
+    peak = np.linalg.norm(force, axis=1) if len(force) else np.zeros(1)
+    if not (peak <= MAX_PLATE_FORCE).all():
+        at = int(np.argmax(~(peak <= MAX_PLATE_FORCE)))
+        raise FileFormatError(
+            f"{path}: plate {k + 1} reads {peak[at]:.3g} N at frame {at + 1} (no human load exceeds "
+            f"{MAX_PLATE_FORCE:g} N): check FORCE_PLATFORM:CAL_MATRIX and ANALOG:SCALE, OFFSET, GEN_SCALE")
 
 
 def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
@@ -215,6 +243,7 @@ def _open(path: Path):
     """ezc3d's reading of the file (plates extracted), checked against the header for truncation."""
     import ezc3d
 
+    check_c3d(path)  # what would crash the native reader
     n_header = _check_magic(path)
     try:
         c = ezc3d.c3d(str(path), extract_forceplat_data=True)
@@ -225,6 +254,8 @@ def _open(path: Path):
             raise FileFormatError(f"{path}: cannot be read as C3D ({exc})") from exc
         raise FileFormatError(f"{path}: force platforms cannot be read ({exc})") from exc
     header = c["header"]
+    unit = str((_param(c["parameters"], "POINT", "UNITS", ["mm"]) or ["mm"])[0]).strip() or "mm"
+    check_parameters(c["parameters"], header, str(path), LENGTH_UNITS.get(unit, 1e-3))
     n_expected = int(header["points"]["last_frame"]) - int(header["points"]["first_frame"]) + 1
     if n_header is not None:  # ezc3d rewrites its header to the frames it could read
         n_expected = max(n_expected, n_header)
@@ -248,7 +279,10 @@ def _points(path: Path, params, pts: np.ndarray):
         output_units.update({str(s).strip(): u for s in (_param(params, "POINT", group, []) or [])})
     xyz = pts[:3].transpose(1, 2, 0)  # (labels, N, 3)
     outputs = {lab: xyz[i].copy() for i, lab in enumerate(labels) if lab in output_units}
-    markers = {lab: xyz[i] * LENGTH_UNITS[unit] for i, lab in enumerate(labels) if lab not in output_units}
+    with np.errstate(over="ignore", invalid="ignore"):  # a damaged sample: missing, below
+        metres = xyz * LENGTH_UNITS[unit]
+        metres[~(np.abs(metres) <= MAX_MARKER_DISTANCE).all(axis=2)] = np.nan
+    markers = {lab: metres[i] for i, lab in enumerate(labels) if lab not in output_units}
     return markers, outputs, {k: v for k, v in output_units.items() if k in outputs}
 
 

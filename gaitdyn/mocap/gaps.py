@@ -130,11 +130,11 @@ def fill_gaps(markers, /, rate, *, max_gap=0.1, on_long="raise", edges="raise", 
         if inner:
             out[name] = _spline_fill(x, inner)
     if too_long and on_long == "raise":
-        lines = "; ".join(str(g) for g in too_long)
+        lines = "; ".join(str(g) for g in too_long[:3]) + (f"; and {len(too_long) - 3} more"
+                                                           if len(too_long) > 3 else "")
         raise GapTooLongError(
-            f"{len(too_long)} gap(s) longer than max_gap = {max_gap} s: {lines}. "
-            "Raise max_gap, pass on_long='report' (edge runs: edges='leave' or trim_to_valid), "
-            "or drop these markers"
+            f"{len(too_long)} gap(s) longer than the {max_gap:g} s allowed: {lines}; "
+            "allow longer gaps (--max-gap seconds) or re-track these markers"
         )
     return out, report
 

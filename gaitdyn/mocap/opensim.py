@@ -105,6 +105,17 @@ class Table:
 def read_sto(path) -> Table:
     """Read an OpenSim STO or MOT file (header up to ``endheader``, tab-separated columns).
 
+    What the header claims is checked against the data: ``nRows`` and ``nColumns``, when given,
+    are whole numbers equal to the data's row and column counts; ``inDegrees``, when given, is
+    ``yes`` or ``no``, and a table with angle columns must give it (radians and degrees cannot be
+    told apart from the numbers). Every cell is a number; the time column is finite and strictly
+    increasing.
+
+    Raises
+    ------
+    FileFormatError
+        Naming the file and the header line, row (1-based, counted in the data) or column at fault.
+
     Examples
     --------
     >>> table = read_sto("subject_ik.mot")  # doctest: +SKIP
@@ -113,14 +124,13 @@ def read_sto(path) -> Table:
     """
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise FileFormatError(f"{path}: cannot be read as text ({exc})") from exc
     lines = text.splitlines()
-    try:
-        end = next(i for i, ln in enumerate(lines) if ln.strip().lower() == "endheader")
-    except StopIteration:
-        raise FileFormatError(f"{path}: no 'endheader' line; not an OpenSim MOT/STO file") from None
+    end = next((i for i, ln in enumerate(lines) if ln.strip().lower() == "endheader"), None)
+    if end is None:
+        raise FileFormatError(f"{path}: no 'endheader' line; not an OpenSim MOT/STO file")
     header, name = {}, ""
     for i, ln in enumerate(lines[:end]):
         if "=" in ln:
@@ -128,21 +138,60 @@ def read_sto(path) -> Table:
             header[k.strip()] = v.strip()
         elif i == 0:
             name = ln.strip()
-    cols = lines[end + 1].split("\t") if end + 1 < len(lines) else []
-    cols = [c.strip() for c in cols]
-    if len(cols) < 1 or cols[0].lower() != "time":
+    sep = "\t" if end + 1 < len(lines) and "\t" in lines[end + 1] else None
+    cols = [c.strip() for c in lines[end + 1].split(sep)] if end + 1 < len(lines) else []
+    if not cols or cols[0].lower() != "time":
         raise FileFormatError(f"{path}: the column line after endheader must start with 'time'")
+    data = _numbers(path, [ln for ln in lines[end + 2:] if ln.strip()], sep, cols)
+    _check_header(path, header, data.shape, cols)
+    time = data[:, 0]
+    if len(time) and not np.isfinite(time).all():
+        raise FileFormatError(f"{path}: row {int(np.argmin(np.isfinite(time))) + 1}: the time is not finite")
+    step = np.diff(time)
+    if (step <= 0).any():
+        k = int(np.argmax(step <= 0))
+        raise FileFormatError(f"{path}: the time column does not increase at row {k + 2} "
+                              f"({time[k]:.6g} s, then {time[k + 1]:.6g} s)")
+    return Table(cols[1:], time.copy(), data[:, 1:].copy(), header, name)
+
+
+def _numbers(path: Path, rows: list[str], sep, cols: list[str]) -> np.ndarray:
+    """The data lines as an (N, len(cols)) float array; an error names the first bad row and column."""
+    cells = [r.split(sep) for r in rows]
+    short = next((i for i, c in enumerate(cells) if len(c) != len(cols)), None)
+    if short is not None:
+        raise FileFormatError(f"{path}: row {short + 1} has {len(cells[short])} values for {len(cols)} columns")
     try:
-        data = np.loadtxt(io.StringIO("\n".join(lines[end + 2:])), ndmin=2)
-    except ValueError as exc:
-        raise FileFormatError(f"{path}: bad number in the data ({exc})") from exc
-    if data.size == 0:
-        data = np.zeros((0, len(cols)))
-    if data.shape[1] != len(cols):
-        raise FileFormatError(f"{path}: {len(cols)} column names but {data.shape[1]} data columns")
-    if "nRows" in header and int(header["nRows"]) != data.shape[0]:
-        raise FileFormatError(f"{path}: nRows={header['nRows']} but {data.shape[0]} rows")
-    return Table(cols[1:], data[:, 0].copy(), data[:, 1:].copy(), header, name)
+        return np.array(cells, dtype=float).reshape(len(cells), len(cols))
+    except ValueError:
+        pass
+    for i, row in enumerate(cells):  # only on the error path: find the cell to name
+        for j, cell in enumerate(row):
+            try:
+                float(cell)
+            except ValueError:
+                raise FileFormatError(f"{path}: row {i + 1}, column {cols[j]!r}: {cell.strip()[:20]!r} is not a "
+                                      "number") from None
+    raise FileFormatError(f"{path}: the data are not numbers")  # pragma: no cover - float() agrees with numpy
+
+
+def _check_header(path: Path, header: dict, shape: tuple[int, int], cols: list[str]) -> None:
+    """``nRows``, ``nColumns`` and ``inDegrees`` against the data (see :func:`read_sto`)."""
+    for key, have in (("nRows", shape[0]), ("nColumns", len(cols))):
+        if key not in header:
+            continue
+        value = header[key]
+        if not re.fullmatch(r"\d+", value):
+            raise FileFormatError(f"{path}: header {key}={value!r} is not a whole number")
+        if int(value) != have:
+            raise FileFormatError(f"{path}: header {key}={value} but the data have {have}")
+    degrees = header.get("inDegrees")
+    if degrees is not None and degrees.lower() not in ("yes", "no"):
+        raise FileFormatError(f"{path}: header inDegrees={degrees!r}: must be yes or no")
+    angles = [c for c in cols[1:] if not _NON_ANGLE.search(c)]
+    if degrees is None and angles:
+        raise FileFormatError(f"{path}: no inDegrees=yes/no line in the header, but angle columns ({angles[0]}, ...): "
+                              "add the line that says the unit")
 
 
 read_mot = read_sto
@@ -282,8 +331,9 @@ def grf_from_table(table: Table):
 
     Reads ``ground_force_vx/vy/vz`` (N), ``ground_force_px/py/pz`` (m) and
     ``ground_torque_x/y/z`` (N·m, the free moment about the point) and their ``1_``, ``2_`` …
-    twins (an optional ``l_``/``r_`` side prefix before ``ground`` is accepted). Corners are
-    unknown (NaN); the moment about the origin is ``p × F + T``.
+    twins (an optional ``l_``/``r_`` side prefix before ``ground`` is accepted). A plate with
+    some of its nine columns is refused, never dropped. Corners are unknown (NaN); the moment
+    about the origin is ``p × F + T``.
 
     Examples
     --------
@@ -298,7 +348,7 @@ def grf_from_table(table: Table):
     cols = table.columns
     plates = []
     prefixes = sorted({m.group(1) for c in cols
-                       if (m := re.match(r"^(\d+_)?(?:[lr]_)?ground_force_vx$", c))},
+                       if (m := re.match(r"^(\d+_)?(?:[lr]_)?ground_(?:force_[vp]|torque_)[xyz]$", c))},
                       key=lambda p: (p is not None, p or ""))
     if not prefixes:
         raise FileFormatError(f"table {table.name!r} has no ground_force_vx column")
@@ -309,7 +359,8 @@ def grf_from_table(table: Table):
             for c in cols:
                 if re.fullmatch(rf"{re.escape(pre)}(?:[lr]_)?{stem}", c):
                     return table.column(c)
-            raise FileFormatError(f"table {table.name!r}: missing {pre}{stem}")
+            raise FileFormatError(f"table {table.name!r}: no column {pre}{stem}, but other columns of that "
+                                  "plate: give all nine (force, point, torque)")
 
         f = np.column_stack([get(f"ground_force_v{a}") for a in "xyz"])
         p = np.column_stack([get(f"ground_force_p{a}") for a in "xyz"])

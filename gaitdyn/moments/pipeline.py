@@ -51,7 +51,7 @@ from gaitdyn.conventions import (
     parse_joint,
 )
 from gaitdyn.dynamics import ContactLoad, InverseDynamics, clinical_moments, planar_state, q_to_segments
-from gaitdyn.errors import NoGaitCycleError, SettingsError, SubjectParameterError
+from gaitdyn.errors import FileFormatError, NoGaitCycleError, SettingsError, SubjectParameterError
 from gaitdyn.mocap import gaps, markersets
 from gaitdyn.mocap.events import gait_cycles, plate_events, zeni_events
 from gaitdyn.mocap.frames import apply_rotation, lab_to_isb
@@ -60,10 +60,12 @@ from gaitdyn.mocap.opensim import grf_from_table, read_sto
 from gaitdyn.mocap.readers import read_trial
 from gaitdyn.mocap.trial import Event, Trial, centre_of_pressure
 from gaitdyn.models import load, read_urdf
+from gaitdyn.moments import opensim_inputs
 from gaitdyn.moments.contacts import FootLoads, assign_plates
 from gaitdyn.moments.options import MODELS, MomentsOptions
 from gaitdyn.moments.planar import MODEL_KINDS, model_segment_angles, scale_to_landmarks
 from gaitdyn.moments.result import Cycle, MomentsResult
+from gaitdyn.moments.sanity import check_result_columns
 from gaitdyn.processing import filters
 
 __all__ = ["MODELS", "MomentsResult", "compute_moments", "compute_moments_opensim", "foot_contact"]
@@ -367,6 +369,8 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
     columns = {k: v for k, v in columns.items() if parse_column(k).side in sides}
     columns = {**_angle_columns(lm, sides, kind.whole_body, len(trial.time)), **columns,
                **_ground_columns(loads, sides)}
+    check_result_columns(trial.time, columns, "the force plates' calibration (FORCE_PLATFORM:CAL_MATRIX, "
+                         "ANALOG:SCALE, OFFSET, GEN_SCALE) and the markers")
     cycles = _cycles(events, loads, trial.time, sides)
     for s in sides:
         mine = [c for c in cycles if c.side is s]
@@ -397,14 +401,23 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     ik_t, grf_t = read_sto(ik), read_sto(grf)
     text = urdf if isinstance(urdf, str) and urdf.lstrip().startswith("<") else read_urdf(urdf)
     pm = load(text, gravity=GRAVITY_VECTOR).model
+    coordinates = {}
+    for j in range(2, pm.njoints):
+        joint, side = parse_joint(pm.names[j])
+        coordinates[j] = f"{OPENSIM_COORDINATES[joint]}_{side.code}"
+    opensim_inputs.require(ik_t, ik, ["pelvis_tilt", "pelvis_tx", "pelvis_ty", *coordinates.values()])
+    if len(ik_t.time) < 3:
+        raise FileFormatError(f"{ik}: {len(ik_t.time)} rows; velocities and accelerations need at least 3")
+    for table, path in ((ik_t, ik), (grf_t, grf)):
+        opensim_inputs.check_values(table, path)
+    grf_t = opensim_inputs.ground_on(ik_t.time, grf_t, grf)
     rate = (len(ik_t.time) - 1) / (ik_t.time[-1] - ik_t.time[0])
     vals = ik_t.angles_in_radians()
     q = np.empty((len(ik_t.time), pm.nq))
     th = vals["pelvis_tilt"]
     q[:, :4] = np.column_stack([vals["pelvis_tx"], vals["pelvis_ty"], np.cos(th), np.sin(th)])
-    for j in range(2, pm.njoints):
-        joint, side = parse_joint(pm.names[j])
-        q[:, pm.idx_qs[j]] = vals[f"{OPENSIM_COORDINATES[joint]}_{side.code}"]
+    for j, name in coordinates.items():
+        q[:, pm.idx_qs[j]] = vals[name]
     root, angles = q_to_segments(pm, q)
     if cutoff is not None:
         root, angles = (filters.butter(x, rate, cutoff=cutoff) for x in (root, angles))
@@ -412,6 +425,10 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     plates = grf_from_table(grf_t)
     names = [c for c in grf_t.columns if c.endswith("ground_force_vx")]
     sides = [_grf_side(c, i) for i, c in enumerate(names)]
+    unloaded = [s.value for s in Side if pm.existFrame(f"foot_{s.code}") and s not in sides]
+    if unloaded:
+        raise FileFormatError(f"{grf}: no ground-reaction columns for the {' and '.join(unloaded)} foot "
+                              f"({unloaded[0][0].lower()}_ground_force_vx ...): give every foot's (zeros in swing)")
     loads, contacts, columns = {}, [], {}
     for side, plate in zip(sides, plates, strict=True):
         force = filters.butter(plate.force, rate, cutoff=cutoff) if cutoff is not None else plate.force
@@ -420,6 +437,7 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
         loads[side] = FootLoads(force, cop, np.nan_to_num(plate.free_moment))
         contacts.append(ContactLoad(f"foot_{side.code}", force=force, cop=cop, moment=loads[side].free_moment))
     result = _inverse(pm, state, contacts, mass, columns)
+    check_result_columns(ik_t.time, columns, f"{ik} and {grf} (inDegrees, units, every force column present)")
     return MomentsResult(ik_t.time, columns, {"body7": (text, pm)}, {"body7": state}, {"body7": result}, loads,
                          {}, [], (), mass, float("nan"), "argument", None, tuple(loads),
                          {s: loads[s].cop for s in loads}, ["inputs: OpenSim coordinates and ground reactions"])

@@ -96,8 +96,8 @@ def butter(x, /, rate, *, cutoff=6.0, order=2, correct=True, nan_policy="raise")
         return signal.sosfiltfilt(sos, x2, axis=0).reshape(shape)
     if nan_policy != "omit":
         raise InputShapeError(
-            "butter: the signal contains NaN; fill the gaps first (gaps.fill_gaps) "
-            "or pass nan_policy='omit'"
+            "the signal to low-pass filter has missing (NaN) samples; fill the gaps first "
+            "(gaitdyn moments fills marker gaps up to --max-gap seconds)"
         )
     out = np.full_like(x2, np.nan)
     good = finite.all(axis=0)
