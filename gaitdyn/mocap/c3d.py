@@ -162,9 +162,7 @@ def _plate(pl, k, params, analog_units, markers_mean, ratio, n_frames, threshold
     moment = resample_to_points(np.asarray(pl["moment"], float).T, ratio)[:n_frames] * lscale
     corners = np.asarray(pl["corners"], float).T * lscale
     origin = np.asarray(pl["origin"], float) * lscale
-    _check_force(force, k, path)
-    if (np.linalg.norm(force, axis=1) > threshold).any():  # unused plates may carry garbage geometry
-        check_plate_geometry(corners, origin, k, str(path), plate_type=ptype)
+    _check_plate(force, corners, origin, ptype, k, threshold, path)
     centre = corners.mean(axis=0)
     n = np.cross(corners[0] - corners[1], corners[0] - corners[3])
     with np.errstate(invalid="ignore", divide="ignore"):  # an unloaded plate's degenerate corners: n is NaN
@@ -180,14 +178,27 @@ def _plate(pl, k, params, analog_units, markers_mean, ratio, n_frames, threshold
     return ForcePlate(force, moment, free, cop, corners, origin, ptype, threshold)
 
 
-def _check_force(force, k, path) -> None:
-    """Refuse a plate force no human load gives: its calibration or scaling is wrong."""
+def _check_plate(force, corners, origin, ptype, k, threshold, path) -> None:
+    """Refuse a plate force (N, point rate) no human load gives, and a loaded plate's impossible geometry (m).
+
+    Unused plates may carry garbage geometry (one of the ezc3d test files does): only a plate
+    that is ever loaded has its corners and origin checked.
+    """
     peak = np.linalg.norm(force, axis=1) if len(force) else np.zeros(1)
     if not (peak <= MAX_PLATE_FORCE).all():
         at = int(np.argmax(~(peak <= MAX_PLATE_FORCE)))
         raise FileFormatError(
             f"{path}: plate {k + 1} reads {peak[at]:.3g} N at frame {at + 1} (no human load exceeds "
             f"{MAX_PLATE_FORCE:g} N): check FORCE_PLATFORM:CAL_MATRIX and ANALOG:SCALE, OFFSET, GEN_SCALE")
+    if (peak > threshold).any():
+        check_plate_geometry(corners, origin, k, str(path), plate_type=ptype)
+
+
+def _missing_if_damaged(xyz: np.ndarray) -> np.ndarray:
+    """Marker samples (m), shape (..., 3), with those not finite or beyond 10 km of the origin made NaN."""
+    with np.errstate(invalid="ignore"):
+        bad = ~(np.abs(xyz) <= MAX_MARKER_DISTANCE).all(axis=-1)
+    return np.where(bad[..., None], np.nan, xyz)
 
 
 def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
@@ -279,10 +290,9 @@ def _points(path: Path, params, pts: np.ndarray):
         output_units.update({str(s).strip(): u for s in (_param(params, "POINT", group, []) or [])})
     xyz = pts[:3].transpose(1, 2, 0)  # (labels, N, 3)
     outputs = {lab: xyz[i].copy() for i, lab in enumerate(labels) if lab in output_units}
-    with np.errstate(over="ignore", invalid="ignore"):  # a damaged sample: missing, below
+    with np.errstate(over="ignore"):  # a damaged sample (1e38 mm): missing, below
         metres = xyz * LENGTH_UNITS[unit]
-        metres[~(np.abs(metres) <= MAX_MARKER_DISTANCE).all(axis=2)] = np.nan
-    markers = {lab: metres[i] for i, lab in enumerate(labels) if lab not in output_units}
+    markers = {lab: _missing_if_damaged(metres[i]) for i, lab in enumerate(labels) if lab not in output_units}
     return markers, outputs, {k: v for k, v in output_units.items() if k in outputs}
 
 

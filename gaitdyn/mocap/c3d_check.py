@@ -239,14 +239,10 @@ def check_parameters(params: dict, header: dict, where: str, length_scale: float
         calibration (see also :func:`check_plate_geometry`), a plate type other than 1-4, a
         plate channel that does not exist, non-finite event times.
     """
-    rate = float(header["points"]["frame_rate"])
-    if not (math.isfinite(rate) and 0 < rate <= MAX_POINT_RATE):
-        raise FileFormatError(f"{where}: the point rate {rate:g} Hz (POINT:RATE) is not a sampling rate")
+    rate = _rate(params, header, "POINT", "points", MAX_POINT_RATE, where)
     n_analog = int(header["analogs"]["size"])
     if n_analog:
-        arate = float(header["analogs"]["frame_rate"])
-        if not (math.isfinite(arate) and 0 < arate <= MAX_ANALOG_RATE):
-            raise FileFormatError(f"{where}: the analog rate {arate:g} Hz (ANALOG:RATE) is not a sampling rate")
+        arate = _rate(params, header, "ANALOG", "analogs", MAX_ANALOG_RATE, where)
         ratio = arate / rate
         if ratio < 1 - 1e-6 or abs(ratio - round(ratio)) > 1e-6:
             raise FileFormatError(f"{where}: the analog rate {arate:g} Hz is not a whole multiple of the point rate "
@@ -257,6 +253,19 @@ def check_parameters(params: dict, header: dict, where: str, length_scale: float
     _finite(params, "ANALOG", "GEN_SCALE", where, nonzero=True)
     _finite(params, "EVENT", "TIMES", where)
     _check_plates(params, where, length_scale, n_analog)
+
+
+def _rate(params, header, group, key, most, where) -> float:
+    """The rate (Hz) of ``group`` as both the header and the group's RATE parameter give it, checked."""
+    rates = [float(header[key]["frame_rate"])]
+    given = _values(params, group, "RATE")
+    if given is not None and given.size and given.dtype.kind in "iuf":
+        rates.append(float(np.ravel(given)[0]))
+    for rate in rates:
+        if not (math.isfinite(rate) and 0 < rate <= most):
+            raise FileFormatError(f"{where}: the {group.lower()} rate {rate:g} Hz ({group}:RATE) is not a "
+                                  "sampling rate")
+    return rates[-1]
 
 
 def _check_plates(params, where, length_scale, n_analog) -> None:

@@ -173,8 +173,8 @@ def lab_to_isb(trial=None, mapping=None, *, markers=None, snap=True):
         pelvis = [m for m in PELVIS_MARKERS if m in mk]
         if not feet or not pelvis:
             raise InputShapeError(
-                "no loaded force plate and no pelvis/foot markers to find the vertical; "
-                "pass mapping='x->X, z->Y' (or similar)"
+                "no loaded force plate and no pelvis or foot markers: the lab's vertical cannot be found; "
+                "check the file's plates and marker labels"
             )
         with np.errstate(all="ignore"):
             import warnings

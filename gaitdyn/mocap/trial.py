@@ -70,10 +70,10 @@ def centre_of_pressure(force, moment, point, normal, threshold):
     """
     normal = np.asarray(normal, float)
     fn = force @ normal
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):  # unloaded samples (fn = 0): NaN, set below
         rel = np.cross(normal, moment) / fn[:, None]
+        free = np.outer(np.einsum("ij,j->i", moment - np.cross(rel, force), normal), normal)
     cop = np.asarray(point, float) + rel
-    free = np.outer(np.einsum("ij,j->i", moment - np.cross(rel, force), normal), normal)
     unloaded = ~(fn > threshold)
     cop[unloaded] = np.nan
     free[unloaded] = np.nan

@@ -51,7 +51,7 @@ from gaitdyn.conventions import (
     parse_joint,
 )
 from gaitdyn.dynamics import ContactLoad, InverseDynamics, clinical_moments, planar_state, q_to_segments
-from gaitdyn.errors import FileFormatError, NoGaitCycleError, SettingsError, SubjectParameterError
+from gaitdyn.errors import FileFormatError, ModelError, NoGaitCycleError, SettingsError, SubjectParameterError
 from gaitdyn.mocap import gaps, markersets
 from gaitdyn.mocap.events import gait_cycles, plate_events, zeni_events
 from gaitdyn.mocap.frames import apply_rotation, lab_to_isb
@@ -399,8 +399,12 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     if not (lo <= mass <= hi):
         raise SubjectParameterError(f"mass must be between {lo:g} and {hi:g} kg, got {mass!r}")
     ik_t, grf_t = read_sto(ik), read_sto(grf)
-    text = urdf if isinstance(urdf, str) and urdf.lstrip().startswith("<") else read_urdf(urdf)
-    pm = load(text, gravity=GRAVITY_VECTOR).model
+    given_text = isinstance(urdf, str) and urdf.lstrip().startswith("<")
+    text = urdf if given_text else read_urdf(urdf)
+    try:
+        pm = load(text, gravity=GRAVITY_VECTOR).model
+    except ModelError as exc:
+        raise exc if given_text else ModelError(f"{urdf}: {exc}") from None
     coordinates = {}
     for j in range(2, pm.njoints):
         joint, side = parse_joint(pm.names[j])
