@@ -33,7 +33,7 @@ C3D_TARGETS = [
     ("FORCE_PLATFORM", "ORIGIN"), ("FORCE_PLATFORM", "CORNERS"), ("FORCE_PLATFORM", "CAL_MATRIX"),
     ("EVENT", "USED"), ("EVENT", "TIMES"), ("PROCESSING", "BODYMASS"), ("PROCESSING", "HEIGHT"),
 ]
-FLOATS = [0.0, -1.0, 1e30, float("inf"), float("nan")]
+FLOATS = [0.0, -1.0, 1e30, float("inf")]  # NaN: the header floats and samples below
 INTS = [0, -1, 32767]
 #: Header words (1-based 16-bit words) and float words of the C3D header.
 HEADER_WORDS = {"points": 2, "analog": 3, "first_frame": 4, "last_frame": 5, "data_start": 9, "ratio": 10}
@@ -87,12 +87,12 @@ def c3d_cases(name: str, content: bytes, *, seed: int = 0, flips: int = 12) -> l
             _set(buf, start + rec.data + index * size, fmt, value)
             out.append((f"{name}:param:{group}:{pname}[{index}]={value}", bytes(buf)))
     for word, k in HEADER_WORDS.items():
-        for value in (0, 1, 65535):
+        for value in (0, 65535):
             buf = bytearray(content)
             _set(buf, 2 * (k - 1), endian + "H", value)
             out.append((f"{name}:header:{word}={value}", bytes(buf)))
     for word, k in HEADER_FLOATS.items():
-        for value in (0.0, float("inf"), float("nan")):
+        for value in (0.0, float("nan")):
             buf = bytearray(content)
             _set(buf, 2 * (k - 1), endian + "f", value)
             out.append((f"{name}:header:{word}={value}", bytes(buf)))

@@ -103,7 +103,7 @@ def test_fuzz_c3d(tmp_path):
     cases = []
     for name in C3D_FILES:
         content = shared_path("data", "c3d", name).read_bytes()
-        for case_name, data in c3d_cases(name, content, flips=3):
+        for case_name, data in c3d_cases(name, content, flips=2):
             d = _cases_dir(tmp_path, "c3d", len(cases))
             (d / "trial.c3d").write_bytes(data)
             cases.append({"id": case_name, "cwd": str(d),

@@ -240,7 +240,9 @@ def check_parameters(params: dict, header: dict, where: str, length_scale: float
         plate channel that does not exist, non-finite event times.
     """
     rate = _rate(params, header, "POINT", "points", MAX_POINT_RATE, where)
-    n_analog = int(header["analogs"]["size"])
+    used = _values(params, "ANALOG", "USED")
+    n_analog = int(np.ravel(used)[0]) if used is not None and used.size and used.dtype.kind in "iu" else 0
+    n_analog = max(n_analog, int(header["analogs"]["size"]))
     if n_analog:
         arate = _rate(params, header, "ANALOG", "analogs", MAX_ANALOG_RATE, where)
         ratio = arate / rate
@@ -278,6 +280,11 @@ def _check_plates(params, where, length_scale, n_analog) -> None:
         if int(t) not in PLATE_TYPES:
             raise FileFormatError(f"{where}: plate {k + 1} is of type {int(t)}; gaitdyn reads types 1-4 "
                                   "(FORCE_PLATFORM:TYPE)")
+    if n and not n_analog:
+        rate = _values(params, "ANALOG", "RATE")
+        shown = f"{float(np.ravel(rate)[0]):g} Hz" if rate is not None and rate.size else "missing"
+        raise FileFormatError(f"{where}: {n} force plate(s) but no analog samples to read them from "
+                              f"(ANALOG:RATE {shown}, ANALOG:USED)")
     channels = _values(params, "FORCE_PLATFORM", "CHANNEL")
     if channels is not None and channels.size and n_analog:
         ch = channels.reshape(channels.shape[0], -1)[:, :n] if channels.ndim > 1 else channels.reshape(-1, 1)
