@@ -130,8 +130,9 @@ def fill_gaps(markers, /, rate, *, max_gap=0.1, on_long="raise", edges="raise", 
         if inner:
             out[name] = _spline_fill(x, inner)
     if too_long and on_long == "raise":
-        lines = "; ".join(str(g) for g in too_long[:3]) + (f"; and {len(too_long) - 3} more"
-                                                           if len(too_long) > 3 else "")
+        more = list(dict.fromkeys(g.marker for g in too_long[3:]))
+        lines = "; ".join(str(g) for g in too_long[:3]) + (f"; and {len(too_long) - 3} more, of {', '.join(more)}"
+                                                           if more else "")
         raise GapTooLongError(
             f"{len(too_long)} gap(s) longer than the {max_gap:g} s allowed: {lines}; "
             "allow longer gaps (--max-gap seconds) or re-track these markers"
