@@ -1,8 +1,6 @@
 """URDF builders: masses, inertias, CRBA, a second URDF reader, standing CoM, reference files."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +8,7 @@ import pinocchio as pin
 import pytest
 
 from gaitdyn.anthropometry import segment_parameters
+from gaitdyn.cli import main
 from gaitdyn.errors import ModelError
 from gaitdyn.models import (
     body5,
@@ -205,8 +204,22 @@ def test_walker_parameters_refuse_nonphysical_values():
         kneed(a1=0.0)
 
 
-def _cli(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "gaitdyn.cli", *args], cwd=cwd, capture_output=True, text=True)
+class _Run:
+    """What ``gaitdyn ARGS`` did, run in-process (``main([...])``) from the folder ``cwd``."""
+
+    def __init__(self, args, cwd, capsys, monkeypatch):
+        monkeypatch.chdir(cwd)
+        try:
+            self.returncode = main(list(args))
+        except SystemExit as exc:  # argparse's own usage errors
+            self.returncode = exc.code
+        out = capsys.readouterr()
+        self.stdout, self.stderr = out.out, out.err
+
+
+@pytest.fixture
+def _cli(capsys, monkeypatch):
+    return lambda *args, cwd: _Run(args, cwd, capsys, monkeypatch)
 
 
 @pytest.mark.parametrize(
@@ -222,20 +235,20 @@ def _cli(*args, cwd):
         (["--height", "1.7", "--mass", "70", "--model", "body9"], "model"),
     ],
 )
-def test_cli_bad_input_exits_2_and_writes_nothing(tmp_path, args, word):
+def test_cli_bad_input_exits_2_and_writes_nothing(tmp_path, args, word, _cli):
     r = _cli("model", *args, "-o", "out.urdf", cwd=tmp_path)
     assert r.returncode == 2, r.stderr
     assert word in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []
 
 
-def test_cli_missing_output_folder(tmp_path):
+def test_cli_missing_output_folder(tmp_path, _cli):
     r = _cli("model", "--height", "1.7", "--mass", "70", "-o", "nowhere/out.urdf", cwd=tmp_path)
     assert r.returncode == 2 and "does not exist" in r.stderr
     assert list(tmp_path.iterdir()) == []
 
 
-def test_cli_writes_urdf_and_json(tmp_path):
+def test_cli_writes_urdf_and_json(tmp_path, _cli):
     r = _cli("model", "--height", "1.80", "--mass", "72.6", "--sex", "male", "--model", "body7", "-o", "s.urdf",
              cwd=tmp_path)
     assert r.returncode == 0, r.stderr

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from gaitdyn.conventions import ANGLE_SIGNS
 from gaitdyn.errors import InputShapeError
 
 __all__ = ["angle_from_vertical", "angle_from_horizontal", "segment_angles", "joint_angles",
@@ -157,8 +158,7 @@ def pinocchio_q(joints):
     ...              "ankle_dorsiflexion": np.array([0.1])})["q_knee"]
     array([-0.5])
     """
-    return {"q_hip": joints["hip_flexion"], "q_knee": -joints["knee_flexion"],
-            "q_ankle": joints["ankle_dorsiflexion"]}
+    return {f"q_{j}": sign * joints[f"{j}_{word}"] for j, (word, sign) in ANGLE_SIGNS.items()}
 
 
 def clinical_from_pinocchio(q):
@@ -169,8 +169,7 @@ def clinical_from_pinocchio(q):
     >>> clinical_from_pinocchio({"q_hip": 0.2, "q_knee": -0.5, "q_ankle": 0.1})["knee_flexion"]
     0.5
     """
-    return {"hip_flexion": q["q_hip"], "knee_flexion": -q["q_knee"],
-            "ankle_dorsiflexion": q["q_ankle"]}
+    return {f"{j}_{word}": sign * q[f"q_{j}"] for j, (word, sign) in ANGLE_SIGNS.items()}
 
 
 def segment_lengths(lm, *, side="Right"):

@@ -189,6 +189,8 @@ class Settings:
 def settings_json(options: MomentsOptions, input_path=None) -> str:
     """The text of a ``settings.json``: ``{"gaitdyn_version", "job", "input", "options"}``.
 
+    Paths (the input, a marker map's JSON file) are written absolute, so the file reruns from any folder.
+
     Examples
     --------
     >>> import json
@@ -197,6 +199,8 @@ def settings_json(options: MomentsOptions, input_path=None) -> str:
     """
     from gaitdyn import __version__
 
+    if isinstance(options.markers, str) and Path(options.markers).is_file():  # a JSON map: found from anywhere
+        options = options.replace(markers=str(Path(options.markers).resolve()))
     doc = {"gaitdyn_version": __version__, "job": "moments",
            "input": None if input_path is None else str(Path(input_path).resolve()),
            "options": options.to_dict()}

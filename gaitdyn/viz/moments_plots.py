@@ -24,7 +24,7 @@ PLOTS = {"angles_png": "angles.png", "moments_png": "moments.png", "grf_png": "g
 def _label(name: str) -> str:
     """``hip_r_extension_moment_Nm`` -> ``hip extension`` (the side goes to the legend)."""
     col = parse_column(name)
-    return " ".join([col.subject] + [w for w in col.quantity.split("_") if w != "moment"])
+    return f"{col.subject} {col.quantity.removesuffix('_moment').replace('_', ' ')}"
 
 
 def _by_variable(curves: dict, unit: str) -> dict:
