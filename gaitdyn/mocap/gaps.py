@@ -80,24 +80,6 @@ def find_gaps(x, /, rate, *, name="marker") -> list[Gap]:
     ]
 
 
-def _sort_gaps(gaps, max_gap: float, edges: str) -> tuple[list[Gap], list[Gap], list[Gap]]:
-    """The gaps to fill, those too long (edge runs too, with ``edges='raise'``) and those left unfilled."""
-    inner = [g for g in gaps if not g.edge and g.length <= max_gap + 1e-12]
-    long_ = [g for g in gaps if not g.edge and g.length > max_gap + 1e-12]
-    long_edges = [g for g in gaps if g.edge and g.length > max_gap + 1e-12]
-    return inner, long_ + (long_edges if edges == "raise" else []), [g for g in gaps if g.edge] + long_
-
-
-def _spline_fill(x: np.ndarray, gaps) -> np.ndarray:
-    """``x`` with the frames of ``gaps`` from a cubic spline through its valid frames."""
-    idx = np.flatnonzero(np.isfinite(x).all(axis=1))
-    spline = CubicSpline(idx, x[idx], axis=0)
-    fill = np.concatenate([np.arange(g.first, g.last + 1) for g in gaps])
-    y = x.copy()
-    y[fill] = spline(fill)
-    return y
-
-
 def fill_gaps(markers, /, rate, *, max_gap=0.1, on_long="raise", edges="raise", labels=None):
     """Fill marker gaps up to ``max_gap`` seconds by a cubic spline through the valid frames.
 
@@ -143,11 +125,21 @@ def fill_gaps(markers, /, rate, *, max_gap=0.1, on_long="raise", edges="raise", 
     report, too_long = [], []
     for name in names:
         x = np.asarray(markers[name], float)
-        inner, long_, left = _sort_gaps(find_gaps(x, rate, name=name), max_gap, edges)
-        too_long += long_
-        report += left
-        if inner:
-            out[name] = _spline_fill(x, inner)
+        gaps = find_gaps(x, rate, name=name)
+        inner = [g for g in gaps if not g.edge and g.length <= max_gap + 1e-12]
+        long_ = [g for g in gaps if not g.edge and g.length > max_gap + 1e-12]
+        long_edges = [g for g in gaps if g.edge and g.length > max_gap + 1e-12]
+        too_long += long_ + (long_edges if edges == "raise" else [])
+        report += [g for g in gaps if g.edge] + long_
+        if not inner:
+            continue
+        valid = np.isfinite(x).all(axis=1)
+        idx = np.flatnonzero(valid)
+        spline = CubicSpline(idx, x[idx], axis=0)
+        fill = np.concatenate([np.arange(g.first, g.last + 1) for g in inner])
+        y = x.copy()
+        y[fill] = spline(fill)
+        out[name] = y
     if too_long and on_long == "raise":
         lines = "; ".join(str(g) for g in too_long)
         raise GapTooLongError(
