@@ -42,3 +42,7 @@ class NoGaitCycleError(GaitdynError, ValueError):
 
 class ConvergenceError(GaitdynError, RuntimeError):
     """A numerical search (periodic gait, root finding) that did not converge."""
+
+
+class OutputError(GaitdynError, OSError):
+    """An output gaitdyn cannot write: a missing, read-only or full place, a link, a user's own folder."""

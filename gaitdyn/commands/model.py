@@ -6,6 +6,7 @@ import argparse
 import json
 
 from gaitdyn.anthropometry import HEIGHT_RANGE, MASS_RANGE, SEXES, TABLES, segment_parameters
+from gaitdyn.commands._args import output_file, positive_float
 from gaitdyn.errors import SubjectParameterError
 from gaitdyn.io import atomic_write, check_output_file
 from gaitdyn.models import SUBJECT_MODELS
@@ -18,13 +19,15 @@ def add_parser(sub) -> argparse.ArgumentParser:
         description="Scale an anthropometric table to a subject and write the model as URDF. "
         "Example: gaitdyn model --height 1.80 --mass 72.6 --sex male --model body7 -o subject.urdf",
     )
-    p.add_argument("--height", type=float, required=True,
+    p.add_argument("--height", type=positive_float, required=True,
                    help=f"stature in m ({HEIGHT_RANGE[0]}-{HEIGHT_RANGE[1]})")
-    p.add_argument("--mass", type=float, required=True, help=f"body mass in kg ({MASS_RANGE[0]:g}-{MASS_RANGE[1]:g})")
+    p.add_argument("--mass", type=positive_float, required=True,
+                   help=f"body mass in kg ({MASS_RANGE[0]:g}-{MASS_RANGE[1]:g})")
     p.add_argument("--sex", default="male", help=f"{' or '.join(SEXES)} (default male)")
     p.add_argument("--table", default="de_leva", help=f"{' or '.join(TABLES)} (default de_leva)")
     p.add_argument("--model", default="body7", help=f"{', '.join(SUBJECT_MODELS)} (default body7)")
-    p.add_argument("-o", "--output", help="URDF file to write")
+    p.add_argument("-o", "--output", type=output_file, default="subject.urdf",
+                   help="URDF file to write (default subject.urdf)")
     p.add_argument("--json", action="store_true", help="print the segment table as JSON")
     return p
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from gaitdyn.commands._args import input_file, nonnegative_float, output_folder, positive_float
 from gaitdyn.errors import SubjectParameterError
 from gaitdyn.io import OutputError
 from gaitdyn.moments.outputs import write_outputs
@@ -18,22 +19,25 @@ def add_parser(sub) -> argparse.ArgumentParser:
         description="Example: gaitdyn moments walk.c3d --height 1.80 --mass 72.6 -o results/  |  "
         "gaitdyn moments --ik ik.mot --grf grf.mot --urdf model.urdf --mass 72.6 -o results/",
     )
-    p.add_argument("trial", nargs="?", help="C3D file (markers and force plates)")
-    p.add_argument("--ik", help="OpenSim coordinates (.mot) of a gaitdyn body7 model (with --grf, --urdf)")
-    p.add_argument("--grf", help="OpenSim ground reactions (.mot)")
-    p.add_argument("--urdf", help="the body7 URDF the --ik coordinates belong to")
-    p.add_argument("--height", type=float, help="stature in m (default: the file's PROCESSING:Height)")
-    p.add_argument("--mass", type=float, help="body mass in kg (default: the file's, else estimated from the plates)")
+    p.add_argument("trial", nargs="?", type=input_file, help="C3D file (markers and force plates)")
+    p.add_argument("--ik", type=input_file,
+                   help="OpenSim coordinates (.mot) of a gaitdyn body7 model (with --grf, --urdf)")
+    p.add_argument("--grf", type=input_file, help="OpenSim ground reactions (.mot)")
+    p.add_argument("--urdf", type=input_file, help="the body7 URDF the --ik coordinates belong to")
+    p.add_argument("--height", type=positive_float, help="stature in m (default: the file's PROCESSING:Height)")
+    p.add_argument("--mass", type=positive_float,
+                   help="body mass in kg (default: the file's, else estimated from the plates)")
     p.add_argument("--sex", default="male", help="male or female (default male)")
     p.add_argument("--table", default="de_leva", help="de_leva or dempster (default de_leva)")
     p.add_argument("--model", default="body7", help=f"{' or '.join(MODELS)} (default body7)")
     p.add_argument("--markers", help="marker-set preset (plug-in-gait, cgm2, winter) or a JSON map")
     p.add_argument("--side", default="both", help="right, left or both (default both)")
-    p.add_argument("--cutoff", type=float, default=6.0, help="low-pass cutoff for markers and forces, Hz (default 6)")
-    p.add_argument("--max-gap", type=float, default=0.1, help="longest marker gap to fill, s (default 0.1)")
+    p.add_argument("--cutoff", type=positive_float, default=6.0,
+                   help="low-pass cutoff for markers and forces, Hz (default 6)")
+    p.add_argument("--max-gap", type=nonnegative_float, default=0.1, help="longest marker gap to fill, s (default 0.1)")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--replay", action="store_true", help="also write replay.html (3-D replay in the browser)")
-    p.add_argument("-o", "--output", required=True, help="output folder (created or replaced)")
+    p.add_argument("-o", "--output", type=output_folder, required=True, help="output folder (created or replaced)")
     return p
 
 
