@@ -25,6 +25,10 @@ class FileFormatError(GaitdynError, ValueError):
     """A file that cannot be read as the format it claims (C3D, TRC, MOT/STO, URDF)."""
 
 
+class OutputError(GaitdynError, OSError):
+    """An output gaitdyn cannot write: a missing, read-only or full place, a link, a user's own folder."""
+
+
 class MissingMarkerError(GaitdynError, KeyError):
     """A marker named by a marker map is absent from the trial."""
 
@@ -42,7 +46,3 @@ class NoGaitCycleError(GaitdynError, ValueError):
 
 class ConvergenceError(GaitdynError, RuntimeError):
     """A numerical search (periodic gait, root finding) that did not converge."""
-
-
-class OutputError(GaitdynError, OSError):
-    """An output gaitdyn cannot write: a missing, read-only or full place, a link, a user's own folder."""
