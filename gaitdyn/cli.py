@@ -93,11 +93,12 @@ def _one_line(exc: BaseException) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``gaitdyn`` console script; returns the exit status."""
-    command = "gaitdyn"
+    argv = sys.argv[1:] if argv is None else list(argv)
+    name = next((a for a in argv if not a.startswith("-")), None)
+    command = f"gaitdyn {name}" if name in COMMANDS else "gaitdyn"  # known before parsing, for an early stop
     with stop_on_signals():
         try:
             args = build_parser().parse_args(argv)
-            command = f"gaitdyn {args.command}"
             return int(args._run(args) or 0)
         except (GaitdynError, OSError) as exc:
             print(f"{command}: error: {_one_line(exc)}", file=sys.stderr)
