@@ -42,6 +42,8 @@ while line := sys.stdin.readline():
             if job["ignore_sigint"]:  # as a shell starts a background job
                 signal.signal(signal.SIGINT, signal.SIG_IGN)
             rc = main(job["argv"])
+        except SystemExit as exc:  # argparse: --help, usage errors
+            rc = exc.code if isinstance(exc.code, int) else 1
         except BaseException:
             traceback.print_exc()
         finally:
