@@ -120,18 +120,8 @@ def check_output_dir(path: str | os.PathLike) -> Path:
     """Check that ``path`` can be created or replaced as an output folder, before any work is done.
 
     An existing ``path`` may be replaced only when it is an empty folder or one gaitdyn wrote (it
-    holds :data:`OUTPUT_MARK`).
-
-    Returns
-    -------
-    Path
-        ``path`` as given.
-
-    Raises
-    ------
-    OutputError
-        An empty name, a missing or unwritable parent, a symbolic link, a file, or a folder gaitdyn
-        did not write at ``path``.
+    holds :data:`OUTPUT_MARK`). Returns ``path`` as given; raises :class:`OutputError` for an empty
+    name, a missing or unwritable parent, a symbolic link, a file, or a folder gaitdyn did not write.
 
     Examples
     --------

@@ -27,63 +27,37 @@ from gaitdyn.errors import OutputError
 from gaitdyn.io import check_output_dir, check_output_file
 
 
-def _number(text: str, kind=float):
-    try:
-        value = kind(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be {'an integer' if kind is int else 'a number'}, "
-                                         f"got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
-    return value
+def _bounded(kind, low, high=None, *, above=False, words: str, doc: str):
+    """An argument type: a finite ``kind`` from ``low`` (excluded when ``above``) to ``high``."""
+
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be {'an integer' if kind is int else 'a number'}, "
+                                             f"got {text!r}") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+        if value < low or (above and value == low) or (high is not None and value > high):
+            raise argparse.ArgumentTypeError(f"must be {words}, got {text!r}")
+        return value
+
+    parse.__doc__ = doc
+    return parse
 
 
-def positive_float(text: str) -> float:
-    """A finite number above 0 (a mass, a height, a cutoff frequency)."""
-    value = _number(text)
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be a number above 0, got {text!r}")
-    return value
-
-
-def nonnegative_float(text: str) -> float:
-    """A finite number of at least 0 (a duration that may be zero).
+positive_float = _bounded(float, 0, above=True, words="a number above 0",
+                          doc="A finite number above 0 (a mass, a height, a cutoff frequency).")
+nonnegative_float = _bounded(float, 0, words="0 or more", doc="""A finite number of at least 0 (a duration, s).
 
     Examples
     --------
     >>> nonnegative_float("0"), nonnegative_float("0.25")
     (0.0, 0.25)
-    """
-    value = _number(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be 0 or more, got {text!r}")
-    return value
-
-
-def positive_int(text: str) -> int:
-    """An integer of at least 1 (a number of steps).
-
-    Examples
-    --------
-    >>> positive_int("3")
-    3
-    """
-    value = _number(text, int)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer of at least 1, got {text!r}")
-    return value
-
-
-def nonnegative_int(text: str) -> int:
-    """An integer of at least 0 (a count that may be zero)."""
-    value = _number(text, int)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be an integer of at least 0, got {text!r}")
-    return value
-
-
-def port(text: str) -> int:
-    """A TCP port, 0 (any free one) to 65535.
+    """)
+positive_int = _bounded(int, 1, words="an integer of at least 1", doc="An integer of at least 1 (a number of steps).")
+nonnegative_int = _bounded(int, 0, words="an integer of at least 0", doc="An integer of at least 0 (a count).")
+port = _bounded(int, 0, 65535, words="a port from 0 (any free one) to 65535", doc="""A TCP port (0: any free one).
 
     Examples
     --------
@@ -93,11 +67,7 @@ def port(text: str) -> int:
     Traceback (most recent call last):
     ...
     argparse.ArgumentTypeError: must be a port from 0 (any free one) to 65535, got '70000'
-    """
-    value = _number(text, int)
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"must be a port from 0 (any free one) to 65535, got {text!r}")
-    return value
+    """)
 
 
 def input_file(text: str) -> str:
@@ -111,19 +81,20 @@ def input_file(text: str) -> str:
     return text
 
 
-def output_file(text: str) -> str:
-    """A file that can be written (see :func:`gaitdyn.io.check_output_file`), returned as given."""
-    try:
-        check_output_file(text)
-    except OutputError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
-    return text
+def _output(check, doc: str):
+    """An argument type that runs one of :mod:`gaitdyn.io`'s checks and returns the text as given."""
+
+    def parse(text: str) -> str:
+        try:
+            check(text)
+        except OutputError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+        return text
+
+    parse.__doc__ = doc
+    return parse
 
 
-def output_folder(text: str) -> str:
-    """A folder that can be created or replaced (see :func:`gaitdyn.io.check_output_dir`), as given."""
-    try:
-        check_output_dir(text)
-    except OutputError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
-    return text
+output_file = _output(check_output_file, "A file that can be written (see :func:`gaitdyn.io.check_output_file`).")
+output_folder = _output(check_output_dir, "A folder that can be created or replaced "
+                        "(see :func:`gaitdyn.io.check_output_dir`).")
