@@ -116,12 +116,14 @@ def check_output_file(path: str | os.PathLike) -> Path:
     return Path(path)
 
 
-def check_output_dir(path: str | os.PathLike) -> Path:
+def check_output_dir(path: str | os.PathLike, inputs=()) -> Path:
     """Check that ``path`` can be created or replaced as an output folder, before any work is done.
 
     An existing ``path`` may be replaced only when it is an empty folder or one gaitdyn wrote (it
-    holds :data:`OUTPUT_MARK`). Returns ``path`` as given; raises :class:`OutputError` for an empty
-    name, a missing or unwritable parent, a symbolic link, a file, or a folder gaitdyn did not write.
+    holds :data:`OUTPUT_MARK`), and holds none of the files named in ``inputs`` (paths a command
+    reads: replacing the folder would delete them). Returns ``path`` as given; raises
+    :class:`OutputError` for an empty name, a missing or unwritable parent, a symbolic link, a file,
+    a folder gaitdyn did not write, or one holding an input.
 
     Examples
     --------
@@ -137,6 +139,11 @@ def check_output_dir(path: str | os.PathLike) -> Path:
     _check_place(full, path, "folder")
     if full.exists() and not (full.is_dir() and (not any(full.iterdir()) or (full / OUTPUT_MARK).exists())):
         raise OutputError(f"{path} exists and is not a gaitdyn output folder: choose a new or empty folder")
+    real = full.resolve()
+    for name in filter(None, inputs):
+        if Path(name).resolve().is_relative_to(real):
+            raise OutputError(f"output folder {path} holds the input {name}, which replacing it would delete: "
+                              "choose another output folder")
     return Path(path)
 
 
@@ -326,12 +333,13 @@ def _swap_in(new: Path, path: Path) -> None:
 
 
 @contextmanager
-def output_dir(path: str | os.PathLike):
+def output_dir(path: str | os.PathLike, inputs=()):
     """Yield a temporary folder that becomes ``path`` (created or replaced) when the block succeeds.
 
     The parent of ``path`` must exist. An existing ``path`` is replaced only when it is empty or
     was written by gaitdyn (it holds :data:`OUTPUT_MARK`); any other folder or file is refused, so
-    ``-o`` can never wipe a user's data. The swap is atomic (see the module notes); on any error the
+    ``-o`` can never wipe a user's data, nor a folder holding one of ``inputs`` (the files the run
+    reads). The swap is atomic (see the module notes); on any error the
     temporary folder is removed and ``path`` is left as it was. A second run into the same ``path``
     while one writes is refused.
 
@@ -350,12 +358,12 @@ def output_dir(path: str | os.PathLike):
     ['.gaitdyn-output', 'a.txt']
     """
     full = _absolute(path, "output folder")
-    check_output_dir(path)
+    check_output_dir(path, inputs)
     tmp = None
     try:
         with _lock(full, path):
             _clean(full)
-            check_output_dir(path)  # again, under the lock
+            check_output_dir(path, inputs)  # again, under the lock
             tmp = Path(tempfile.mkdtemp(**_tmp_name(full, ".part")))
             tmp.chmod(0o777 & ~_umask())
             (tmp / OUTPUT_MARK).write_text(f"written by gaitdyn (pid {os.getpid()}); "

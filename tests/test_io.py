@@ -187,3 +187,14 @@ def test_os_errors_while_writing_become_output_errors(tmp_path):
         with atomic_write(tmp_path / "f.txt"):
             raise OSError(errno.EROFS, os.strerror(errno.EROFS))
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_folder_holding_an_input_is_not_replaced(tmp_path):
+    with output_dir(tmp_path / "res") as tmp:
+        (tmp / "walk.c3d").write_text("the trial being read")
+    with pytest.raises(OutputError, match=r"holds the input .*walk\.c3d"):
+        with output_dir(tmp_path / "res", inputs=[None, tmp_path / "res" / "walk.c3d"]):
+            pass
+    assert (tmp_path / "res" / "walk.c3d").read_text() == "the trial being read"
+    with output_dir(tmp_path / "other", inputs=[tmp_path / "res" / "walk.c3d"]) as tmp:
+        (tmp / "a.txt").write_text("1")
