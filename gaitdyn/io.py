@@ -160,8 +160,17 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def _leftovers(path: Path, suffixes: tuple[str, ...]):
-    """Hidden ``.NAME.PID.XXXX<suffix>`` entries beside ``path`` whose writing process is gone."""
+def _gone(pid: int) -> bool:
+    return not _alive(pid)
+
+
+def _mine(pid: int) -> bool:
+    return pid == os.getpid()
+
+
+def _leftovers(path: Path, suffixes: tuple[str, ...], whose=_gone):
+    """Hidden ``.NAME.PID.XXXX<suffix>`` entries beside ``path`` of the writers ``whose(PID)`` selects
+    (by default those whose process is gone)."""
     prefix = f".{path.name}."
     with os.scandir(path.parent) as it:
         entries = list(it)
@@ -171,7 +180,7 @@ def _leftovers(path: Path, suffixes: tuple[str, ...]):
         if suffix is None:
             continue
         fields = rest[: -len(suffix)].split(".")
-        if len(fields) == 2 and fields[0].isdigit() and fields[1] and not _alive(int(fields[0])):
+        if len(fields) == 2 and fields[0].isdigit() and fields[1] and whose(int(fields[0])):
             yield Path(entry.path), suffix
 
 
@@ -182,6 +191,13 @@ def _tmp_name(path: Path, suffix: str) -> dict:
 def _as_output_error(exc: OSError, path) -> OutputError:
     reason = exc.strerror or str(exc)
     return OutputError(f"cannot write {path}: {reason}")
+
+
+def _clean_files(path: Path, whose) -> None:
+    """Remove the temporary files of :func:`atomic_write` beside ``path`` of the writers ``whose`` selects."""
+    for old, _ in _leftovers(path, (".part",), whose):
+        if old.is_file() and not old.is_symlink():
+            old.unlink(missing_ok=True)
 
 
 @contextmanager
@@ -212,9 +228,7 @@ def atomic_write(path: str | os.PathLike, mode: str = "w"):
     full = _absolute(path, "output file")
     tmp = None
     try:
-        for old, _ in _leftovers(full, (".part",)):
-            if old.is_file() and not old.is_symlink():
-                old.unlink(missing_ok=True)
+        _clean_files(full, _gone)
         fd, tmp = tempfile.mkstemp(**_tmp_name(full, ".part"))
         with os.fdopen(fd, mode) as fh:
             os.fchmod(fd, 0o666 & ~_umask())
@@ -223,6 +237,8 @@ def atomic_write(path: str | os.PathLike, mode: str = "w"):
     except BaseException as exc:
         if tmp is not None:
             Path(tmp).unlink(missing_ok=True)
+        else:  # stopped between creating the file and learning its name
+            _clean_files(full, _mine)
         if isinstance(exc, OSError) and not isinstance(exc, GaitdynError):
             raise _as_output_error(exc, path) from exc
         raise
@@ -271,9 +287,9 @@ def _remove(folder: Path) -> None:
     folder.rmdir()
 
 
-def _clean(path: Path) -> None:
-    """Remove what killed runs into ``path`` left; put a folder back that a kill left aside."""
-    found = sorted(_leftovers(path, (".old", ".part")), key=lambda e: e[1] != ".old")
+def _clean(path: Path, whose=_gone) -> None:
+    """Remove what runs into ``path`` left (by default killed ones); put back a folder one left aside."""
+    found = sorted(_leftovers(path, (".old", ".part"), whose), key=lambda e: e[1] != ".old")
     for folder, suffix in found:
         if folder.is_symlink() or not folder.is_dir():
             continue
@@ -332,6 +348,15 @@ def _swap_in(new: Path, path: Path) -> None:
         _remove(old)
 
 
+def _discard(path: Path) -> None:
+    """After a failure or a stop: remove this run's folders beside ``path`` (named or not yet), keep ``path``."""
+    try:
+        _clean(path, _mine)
+    except OSError:
+        for folder, _ in _leftovers(path, (".part",), _mine):
+            shutil.rmtree(folder, ignore_errors=True)
+
+
 @contextmanager
 def output_dir(path: str | os.PathLike, inputs=()):
     """Yield a temporary folder that becomes ``path`` (created or replaced) when the block succeeds.
@@ -359,21 +384,19 @@ def output_dir(path: str | os.PathLike, inputs=()):
     """
     full = _absolute(path, "output folder")
     check_output_dir(path, inputs)
-    tmp = None
     try:
         with _lock(full, path):
             _clean(full)
             check_output_dir(path, inputs)  # again, under the lock
-            tmp = Path(tempfile.mkdtemp(**_tmp_name(full, ".part")))
-            tmp.chmod(0o777 & ~_umask())
-            (tmp / OUTPUT_MARK).write_text(f"written by gaitdyn (pid {os.getpid()}); "
-                                           "the folder is replaced on the next run\n")
             try:
+                tmp = Path(tempfile.mkdtemp(**_tmp_name(full, ".part")))
+                tmp.chmod(0o777 & ~_umask())
+                (tmp / OUTPUT_MARK).write_text(f"written by gaitdyn (pid {os.getpid()}); "
+                                               "the folder is replaced on the next run\n")
                 yield tmp
                 _swap_in(tmp, full)
             except BaseException:
-                if tmp.exists():
-                    shutil.rmtree(tmp, ignore_errors=True)
+                _discard(full)
                 raise
     except OSError as exc:
         if isinstance(exc, GaitdynError):

@@ -5,6 +5,7 @@ import os
 import stat
 import subprocess
 import sys
+import tempfile
 
 import pytest
 
@@ -198,3 +199,22 @@ def test_a_folder_holding_an_input_is_not_replaced(tmp_path):
     assert (tmp_path / "res" / "walk.c3d").read_text() == "the trial being read"
     with output_dir(tmp_path / "other", inputs=[tmp_path / "res" / "walk.c3d"]) as tmp:
         (tmp / "a.txt").write_text("1")
+
+
+@pytest.mark.parametrize("make", ["mkdtemp", "mkstemp"])
+def test_a_stop_between_making_the_temporary_and_naming_it_leaves_nothing(tmp_path, monkeypatch, make):
+    """A signal can land after the temporary folder (file) exists but before gaitdyn holds its name."""
+    real = getattr(tempfile, make)
+
+    def made_then_stopped(**kw):
+        real(**kw)
+        raise KeyboardInterrupt
+
+    _ours(tmp_path / "res", "old")
+    monkeypatch.setattr(tempfile, make, made_then_stopped)
+    with pytest.raises(KeyboardInterrupt):
+        with output_dir(tmp_path / "res") if make == "mkdtemp" else atomic_write(tmp_path / "f.txt"):
+            pass
+    monkeypatch.undo()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["res"]
+    assert (tmp_path / "res" / "a.txt").read_text() == "old"
