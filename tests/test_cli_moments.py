@@ -10,7 +10,11 @@ from gaitdyn.io import OUTPUT_MARK
 
 
 def _run(capsys, *args):
-    status = main(list(args))
+    """Exit status, stdout and stderr of ``gaitdyn ARGS`` run in-process (argparse's exit 2 included)."""
+    try:
+        status = main(list(args))
+    except SystemExit as exc:  # a usage error, found while parsing
+        status = exc.code
     out = capsys.readouterr()
     return status, out.out, out.err
 
