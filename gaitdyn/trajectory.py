@@ -30,6 +30,7 @@ Examples
 from __future__ import annotations
 
 import os
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,6 +38,54 @@ import numpy as np
 
 from gaitdyn.errors import FileFormatError, InputShapeError
 from gaitdyn.io import atomic_write
+
+#: Largest trajectory :meth:`Trajectory.load` reads, bytes of uncompressed arrays (1 GiB: a
+#: 10-minute trial at 1 kHz of a 10-DoF model with two feet' forces needs about 0.15 GiB).
+MAX_NPZ_BYTES = 1 << 30
+
+#: What a trajectory file is, for messages about files that are not one.
+EXPECTED = ("a trajectory .npz (as gaitdyn moments writes into its result folder, and passive --steps "
+            "writes as STEM.npz), or a result folder holding trajectory.npz")
+
+
+def check_npz(path: str | os.PathLike, *, max_bytes: int = MAX_NPZ_BYTES) -> None:
+    """Refuse, before reading any array, a file that is not a zip of arrays or would inflate past ``max_bytes``.
+
+    The sizes come from the zip's central directory (what each member claims to inflate to); a
+    member that inflates past its claim is stopped by :mod:`zipfile` itself (``Bad CRC`` / size
+    errors), so nothing larger than ``max_bytes`` is ever allocated.
+
+    Raises
+    ------
+    FileFormatError
+        When ``path`` is not a zip archive (a CSV, a C3D, text: the message names what the replay
+        reads), holds something other than ``.npy`` members, or inflates past ``max_bytes``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "moments.csv"
+    >>> _ = f.write_text("time_s,knee\\n0,1\\n")
+    >>> check_npz(f)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    gaitdyn.errors.FileFormatError: ...moments.csv is not a trajectory: give a trajectory .npz ...
+    """
+    path = Path(path)
+    try:
+        if not zipfile.is_zipfile(path):
+            raise FileFormatError(f"{path} is not a trajectory: give {EXPECTED}")
+        with zipfile.ZipFile(path) as z:
+            members = z.infolist()
+    except (OSError, zipfile.BadZipFile) as exc:
+        raise FileFormatError(f"{path} cannot be read as a trajectory (.npz): {exc}") from exc
+    odd = [m.filename for m in members if not m.filename.endswith(".npy")]
+    if odd:
+        raise FileFormatError(f"{path} is not a trajectory: member {odd[0]!r} is not a numpy array; give {EXPECTED}")
+    total = sum(m.file_size for m in members)
+    if total > max_bytes:
+        raise FileFormatError(f"{path} would inflate to {total / 2**20:.0f} MiB, more than a trajectory may "
+                              f"({max_bytes / 2**20:.0f} MiB): refused unread")
 
 
 @dataclass
@@ -79,9 +128,10 @@ class Trajectory:
             np.savez_compressed(fh, **arrays)
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> Trajectory:
-        """Read a trajectory written by :meth:`save`."""
+    def load(cls, path: str | os.PathLike, *, max_bytes: int = MAX_NPZ_BYTES) -> Trajectory:
+        """Read a trajectory written by :meth:`save` (never unpickling; size-checked first, see :func:`check_npz`)."""
         path = Path(path)
+        check_npz(path, max_bytes=max_bytes)
         try:
             with np.load(path, allow_pickle=False) as z:
                 keys = set(z.files)
@@ -89,5 +139,8 @@ class Trajectory:
                 cops = {k.split("/", 1)[1]: z[k] for k in keys if k.startswith("cops/")}
                 return cls(str(z["urdf"]), z["time"], z["q"], forces, cops, float(z["slope"]),
                            z["com"] if "com" in keys else None)
-        except (OSError, KeyError, ValueError) as exc:
-            raise FileFormatError(f"{path} is not a gaitdyn trajectory (.npz): {exc}") from exc
+        except KeyError as exc:
+            raise FileFormatError(f"{path} is not a gaitdyn trajectory: it lacks the array {exc}; "
+                                  f"give {EXPECTED}") from exc
+        except (OSError, ValueError, zipfile.BadZipFile) as exc:
+            raise FileFormatError(f"{path} is not a readable gaitdyn trajectory (.npz): {exc}") from exc

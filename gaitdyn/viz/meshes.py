@@ -10,7 +10,10 @@ bounding box: the subject's segment lengths set the size, and there is still exa
 visual geometry of the URDF.
 
 The human model stands in the same frame as gaitdyn's (X forward, Y up, Z to the right), so no
-rotation is needed. Arms are not drawn (the HAT box holds only the trunk).
+rotation is needed. The HAT segment's mass and inertia include the arms (Winter's head-arms-trunk),
+so the trunk mesh carries them: both arms of the human model, hanging at the shoulders in its
+standing pose, stretched by the same map as the trunk (:func:`fitted_part`), so they keep their
+place at the shoulders and their length relative to the trunk.
 
 Examples
 --------
@@ -21,6 +24,9 @@ Examples
 >>> lo, hi = np.array([-0.05, -0.4, -0.05]), np.array([0.05, 0.0, 0.05])
 >>> fitted = fit_to_box(v, lo, hi)
 >>> bool(np.allclose(fitted.min(axis=0), lo) and np.allclose(fitted.max(axis=0), hi))
+True
+>>> v, f = fitted_part("trunk", "r", [-0.1, 0.0, -0.15], [0.1, 0.6, 0.15])
+>>> bool(v[:, 2].max() > 0.15 and v[:, 1].max() <= 0.6 + 1e-9)   # the arms hang outside the trunk
 True
 """
 
@@ -40,7 +46,12 @@ HUMAN_PARTS = {
     "thigh": ("{s}_upperleg_0",),
     "shank": ("{s}_lowerleg_0", "{s}_lowerleg_1"),
     "foot": ("{s}_foot_0",),
+    "arms": tuple(f"{s}_{piece}" for s in ("left", "right")
+                  for piece in ("upperarm_0", "upperarm_1", "lowerarm_0", "lowerarm_1", "hand_0")),
 }
+
+#: Parts drawn in the same mesh as another, under that part's stretch: the arms with the trunk.
+ATTACHED = {"trunk": ("arms",)}
 
 # (link-name pattern, geometry type) of a gaitdyn subject model -> human part.
 _GAITDYN_VISUALS = (
@@ -146,9 +157,44 @@ def human_part(part: str, side: str = "r") -> tuple[np.ndarray, np.ndarray]:
     return v, f
 
 
-def fit_to_box(vertices: np.ndarray, lo, hi) -> np.ndarray:
-    """Stretch ``vertices`` axis by axis so that their bounding box is ``[lo, hi]``."""
+def _box_map(vertices: np.ndarray, lo, hi):
+    """The axis-by-axis stretch ``v -> lo + (v - vlo) * scale`` that brings ``vertices``' box to ``[lo, hi]``."""
     vertices = np.asarray(vertices, float)
     vlo, vhi = vertices.min(axis=0), vertices.max(axis=0)
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    return lo + (vertices - vlo) * (hi - lo) / np.where(vhi > vlo, vhi - vlo, 1.0)
+    scale = (hi - lo) / np.where(vhi > vlo, vhi - vlo, 1.0)
+    return lambda v: lo + (np.asarray(v, float) - vlo) * scale
+
+
+def fit_to_box(vertices: np.ndarray, lo, hi) -> np.ndarray:
+    """Stretch ``vertices`` axis by axis so that their bounding box is ``[lo, hi]``."""
+    return _box_map(vertices, lo, hi)(vertices)
+
+
+def fitted_part(part: str, side: str, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """One human part fitted to the box ``[lo, hi]``, with the parts :data:`ATTACHED` to it, as one mesh.
+
+    The part's own vertices fill the box exactly; attached parts (the arms of the trunk) follow the
+    same stretch, so they stay where they were relative to it (and may reach out of the box).
+
+    Returns
+    -------
+    vertices : ndarray (n, 3)
+        In the frame of ``lo`` and ``hi``, m.
+    faces : ndarray (m, 3)
+        Vertex indices, int.
+
+    Raises
+    ------
+    FileNotFoundError
+        When example-robot-data's ``human_description`` is not installed.
+    """
+    vertices, faces = human_part(part, side)
+    stretch = _box_map(vertices, lo, hi)
+    all_v, all_f, offset = [stretch(vertices)], [faces], len(vertices)
+    for extra in ATTACHED.get(part, ()):
+        v, f = human_part(extra, side)
+        all_v.append(stretch(v))
+        all_f.append(f + offset)
+        offset += len(v)
+    return np.vstack(all_v), np.vstack(all_f)

@@ -56,7 +56,7 @@ from meshcat.path import Path as MeshcatPath
 from gaitdyn.errors import InputShapeError, ModelError
 from gaitdyn.models import load
 from gaitdyn.trajectory import Trajectory
-from gaitdyn.viz.meshes import fit_to_box, human_part, human_part_for
+from gaitdyn.viz.meshes import fitted_part, human_part_for
 
 #: ISB (X forward, Y up, Z right) to meshcat (Z up): a rotation of +90 deg about X.
 ISB_TO_MESHCAT = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
@@ -94,6 +94,13 @@ class Scene:
     origin : ndarray (3,)
         Where ISB's origin lies in meshcat's world, m: the root node maps an ISB point ``p`` to
         ``ISB_TO_MESHCAT @ p + origin`` (the shift centres the path for the viewer's camera).
+    cycles : list of (str, float, float)
+        Gait cycles the page's readout shows as percent: ``(side, start, end)``, side ``"right"`` or
+        ``"left"``, times in s from the animation's start.
+    follow_path : tuple of str or None
+        meshcat path of the node the page's camera follows (the CoM, else the root joint).
+    slope : float
+        Ground slope, rad (positive downhill in +X): the camera follows down it.
     """
 
     commands: list[bytes] = field(default_factory=list)
@@ -102,6 +109,9 @@ class Scene:
     joint_paths: dict[str, tuple[str, ...]] = field(default_factory=dict)
     meshes: str = "plain"
     origin: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    cycles: list[tuple[str, float, float]] = field(default_factory=list)
+    follow_path: tuple[str, ...] | None = None
+    slope: float = 0.0
 
     def add(self, command) -> None:
         """Append a meshcat command object (anything with ``lower()``) or an already lowered dict."""
@@ -197,8 +207,46 @@ def _rotation_y_to(direction: np.ndarray) -> np.ndarray:
     return np.array(q.coeffs())
 
 
+#: Longest and shortest gait cycle :func:`contact_cycles` believes, s (a longer one spans a strike
+#: that no plate saw).
+CYCLE_RANGE_S = (0.4, 2.5)
+_SIDES = {"r": "right", "l": "left"}
+
+
+def contact_cycles(trajectory: Trajectory) -> list[tuple[str, float, float]]:
+    """Gait cycles from the onsets of each foot's contact force: ``(side, start, end)`` in s.
+
+    A cycle runs from one onset of loading (a foot strike: the force turns finite and non-zero) to
+    the next onset on the same foot. Only frames named for a side (``*_r``, ``*_l``) count, and
+    only cycles lasting :data:`CYCLE_RANGE_S` (a longer one hides a strike off the plates). Times
+    are from the trajectory's first sample.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from gaitdyn.models import compass
+    >>> t = np.linspace(0, 3, 301)
+    >>> f = np.where((t % 1.2 < 0.7)[:, None], [0.0, 700.0, 0.0], np.nan)
+    >>> contact_cycles(Trajectory(compass(), t, np.zeros((301, 2)), forces={"sole_r": f}))
+    [('right', 0.0, 1.2), ('right', 1.2, 2.4)]
+    """
+    times = trajectory.time - trajectory.time[0]
+    out = []
+    for frame, force in trajectory.forces.items():
+        side = _SIDES.get(frame.rsplit("_", 1)[-1]) if "_" in frame else None
+        if side is None:
+            continue
+        magnitude = np.linalg.norm(np.asarray(force, float), axis=1)
+        loaded = np.isfinite(magnitude) & (magnitude > 1e-9)
+        onsets = np.flatnonzero(loaded & ~np.r_[False, loaded[:-1]])
+        lo, hi = CYCLE_RANGE_S
+        out += [(side, round(float(times[a]), 9), round(float(times[b]), 9))
+                for a, b in zip(onsets[:-1], onsets[1:], strict=True) if lo <= times[b] - times[a] <= hi]
+    return sorted(out, key=lambda c: (c[1], c[0]))
+
+
 def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: str = "human",
-                force_scale: float | None = None, com: bool = True) -> Scene:
+                force_scale: float | None = None, com: bool = True, cycles=None) -> Scene:
     """The meshcat commands that replay ``trajectory`` (see the module docstring).
 
     Parameters
@@ -215,6 +263,9 @@ def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: s
         Arrow length per newton, m/N. Default: body weight draws 0.8 m long.
     com : bool
         Draw the whole-body centre of mass.
+    cycles : list of (side, start, end), optional
+        Gait cycles for the page's percent readout, times in s from the trajectory's first sample.
+        Default: :func:`contact_cycles` of the trajectory's forces.
 
     Returns
     -------
@@ -237,7 +288,9 @@ def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: s
         raise InputShapeError("trajectory q holds non-finite values: fill or trim them before the replay")
     n = len(trajectory.time)
     times = trajectory.time - trajectory.time[0]
-    scene = Scene(duration=float(times[-1]) if n > 1 else 0.0, meshes=meshes)
+    scene = Scene(duration=float(times[-1]) if n > 1 else 0.0, meshes=meshes, slope=float(trajectory.slope))
+    scene.cycles = [(str(s), float(a), float(b)) for s, a, b in
+                    (contact_cycles(trajectory) if cycles is None else cycles)]
 
     # Kinematics of every sample, in ISB world coordinates.
     joints = sorted({g.parentJoint for g in visual.geometryObjects})
@@ -288,11 +341,10 @@ def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: s
         part = human_part_for(model.frames[g.parentFrame].name, kind) if meshes == "human" else None
         if part is not None:
             try:
-                vertices, faces = human_part(*part)
+                fitted, faces = fitted_part(*part, lo, hi)  # in the joint frame
             except (FileNotFoundError, OSError, ValueError):
                 part = None
         if part is not None:
-            fitted = fit_to_box(vertices, lo, hi)  # in the joint frame
             local = placement
             in_node = (fitted - placement[:3, 3]) @ placement[:3, :3]
             shape = mg.TriangularMeshGeometry(in_node, faces)
@@ -327,8 +379,10 @@ def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: s
         animate(jpath, [_track("position", "vector3", times, poses[j][:, :3, 3]),
                         _track("quaternion", "quaternion", times, _quaternions(poses[j][:, :3, :3]))])
 
+    scene.follow_path = (*MODEL, model.names[joints[0]]) if joints else None
     if com:
         cpath = (*ROOT, "com")
+        scene.follow_path = cpath
         scene.add(SetObject(mg.Sphere(0.035), _material((*COM_RGB, 1.0)), _path(cpath)))
         _set_transform(scene, cpath, _homogeneous(None, com_path[0]))
         animate(cpath, [_track("position", "vector3", times, com_path)])
@@ -369,9 +423,8 @@ def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: s
                            _track("quaternion", "quaternion", times, quats),
                            _track("scale", "vector3", times, scale)])
 
-    # Camera: from the subject's right (ISB +Z, meshcat -Y), looking at the middle of the path.
-    span = float(np.ptp(flat[:, 0]))
-    distance = max(2.5, 0.45 * span + 1.0)
+    # Camera: from the subject's right (ISB +Z, meshcat -Y); the page moves it along with follow_path.
+    distance = max(2.5, 1.6 * float(np.ptp(flat[:, 1])))
     scene.add(SetProperty("position", [0.0, 0.3, distance], _path(("Cameras", "default", "rotated", "<object>"))))
 
     if animations:
