@@ -77,15 +77,44 @@ def check_npz(path: str | os.PathLike, *, max_bytes: int = MAX_NPZ_BYTES) -> Non
             raise FileFormatError(f"{path} is not a trajectory: give {EXPECTED}")
         with zipfile.ZipFile(path) as z:
             members = z.infolist()
+            odd = [m.filename for m in members if not m.filename.endswith(".npy")]
+            if odd:
+                raise FileFormatError(f"{path} is not a trajectory: member {odd[0]!r} is not a numpy array; "
+                                      f"give {EXPECTED}")
+            total = sum(m.file_size for m in members)
+            if total > max_bytes:
+                raise FileFormatError(f"{path} would inflate to {total / 2**20:.0f} MiB, more than a trajectory may "
+                                      f"({max_bytes / 2**20:.0f} MiB): refused unread")
+            for m in members:
+                _check_member(path, z, m)
     except (OSError, zipfile.BadZipFile) as exc:
         raise FileFormatError(f"{path} cannot be read as a trajectory (.npz): {exc}") from exc
-    odd = [m.filename for m in members if not m.filename.endswith(".npy")]
-    if odd:
-        raise FileFormatError(f"{path} is not a trajectory: member {odd[0]!r} is not a numpy array; give {EXPECTED}")
-    total = sum(m.file_size for m in members)
-    if total > max_bytes:
-        raise FileFormatError(f"{path} would inflate to {total / 2**20:.0f} MiB, more than a trajectory may "
-                              f"({max_bytes / 2**20:.0f} MiB): refused unread")
+
+
+def _check_member(path: Path, z: zipfile.ZipFile, member: zipfile.ZipInfo) -> None:
+    """The ``.npy`` header of one member: no objects, and exactly the size the zip directory gives.
+
+    Otherwise numpy would allocate whatever shape the header claims before finding the data short.
+    """
+    from numpy.lib import format as npy
+
+    name = member.filename.removesuffix(".npy")
+    with z.open(member) as fh:
+        try:
+            version = npy.read_magic(fh)
+            read = {(1, 0): npy.read_array_header_1_0, (2, 0): npy.read_array_header_2_0}.get(version)
+            if read is None:
+                raise ValueError(f"unsupported .npy version {version}")
+            shape, _, dtype = read(fh)
+        except ValueError as exc:
+            raise FileFormatError(f"{path}: array {name!r} is not a plain numpy array: {exc}") from exc
+        claimed = fh.tell() + int(np.prod(shape, dtype=np.float64)) * dtype.itemsize
+    if dtype.hasobject:
+        raise FileFormatError(f"{path}: array {name!r} holds Python objects, which a trajectory never does "
+                              "(refused: loading them would run pickled code)")
+    if claimed != member.file_size:
+        raise FileFormatError(f"{path}: array {name!r} claims {claimed} bytes but the archive holds "
+                              f"{member.file_size}: a damaged or crafted file, refused unread")
 
 
 @dataclass

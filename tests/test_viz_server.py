@@ -89,7 +89,7 @@ def test_cli_html(npz, tmp_path, capsys):
     out = tmp_path / "replay.html"
     assert main(["replay", str(npz.parent), "-o", str(out), "--plain"]) == 0
     assert out.stat().st_size > 800_000
-    assert "wrote replay" in capsys.readouterr().out
+    assert "s of motion)" in capsys.readouterr().out
     assert main(["replay", str(tmp_path / "nope"), "-o", str(out)]) == 2
     assert "does not exist" in capsys.readouterr().err
     assert main(["replay", str(npz)]) == 2  # neither -o nor --serve
