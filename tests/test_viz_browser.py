@@ -170,3 +170,71 @@ def test_live_server_page(browser):
             assert all(urlparse(u).netloc == origin for u in requests), requests
         finally:
             page.close()
+
+
+def _right_strikes(traj):
+    loaded = np.isfinite(traj.forces["sole_r"][:, 1])
+    return traj.time[1:][loaded[1:] & ~loaded[:-1]] - traj.time[0]
+
+
+def _follow_offset(page):
+    """Camera target minus the followed CoM, along the walkway (three.js world x), m."""
+    return page.evaluate("""() => { const v = new MeshCat.THREE.Vector3();
+        viewer.scene_tree.find(window.gaitdyn.followPath.concat(["<object>"])).object.getWorldPosition(v);
+        return [v.x, viewer.controls.target.x, viewer.camera.position.x]; }""")
+
+
+def test_page_controls_play_pause_slider_and_cycle_readout(browser, tmp_path):
+    import re
+
+    walk = body7_walk(duration=3.0, rate=50.0)  # a 1-Hz stride
+    out = tmp_path / "walk.html"
+    write_html(walk, out, title="walk <01>")
+    page, _, errors = _open(browser, out.as_uri(), {"file", "data"})
+    try:
+        assert not errors
+        assert page.title() == "walk <01>" and page.text_content("#gaitdyn-title") == "walk <01>"
+        legend = page.text_content("#gaitdyn-legend")
+        assert all(word in legend for word in ("right", "left", "arrow = ground reaction force", "centre of mass"))
+        button = page.locator("#gaitdyn-play")
+        assert button.is_visible() and page.locator("#gaitdyn-slider").is_visible()
+        assert button.text_content() == "Pause" and page.evaluate("viewer.animator.playing")
+        button.click()  # pause
+        assert button.text_content() == "Play" and not page.evaluate("viewer.animator.playing")
+        t0 = page.evaluate("window.gaitdyn.now()")
+        page.screenshot()  # frames pass
+        assert page.evaluate("window.gaitdyn.now()") == t0
+        strikes = _right_strikes(walk)
+        np.testing.assert_allclose(np.diff(strikes), 1.0, atol=0.021)  # the stride the sample walks at
+        for value, t in (("500", 1.5), ("700", 2.1)):
+            page.locator("#gaitdyn-slider").fill(value)
+            assert page.evaluate("window.gaitdyn.now()") == pytest.approx(t, abs=1e-6)
+            readout = page.text_content("#gaitdyn-readout")
+            match = re.match(r"right gait cycle (\d+) % \((\d+\.\d\d) s of 3\.00 s\)$", readout)
+            assert match, readout
+            start = strikes[strikes <= t].max()
+            assert int(match[1]) == pytest.approx(100 * (t - start) / 1.0, abs=2.5), readout
+            assert float(match[2]) == pytest.approx(t, abs=0.005)
+            com_x, target_x, camera_x = _follow_offset(page)
+            assert target_x == pytest.approx(com_x, abs=1e-6) and camera_x == pytest.approx(com_x, abs=1e-6)
+        button.click()  # play again
+        assert button.text_content() == "Pause"
+        page.screenshot()
+        page.wait_for_timeout(200)
+        page.screenshot()
+        assert page.evaluate("window.gaitdyn.now()") != pytest.approx(2.1, abs=1e-6)
+    finally:
+        page.close()
+
+
+def test_readout_shows_time_without_cycles(browser, tmp_path):
+    out = tmp_path / "swing.html"
+    write_html(compass_swing(duration=2.0, rate=50.0), out)
+    page, _, errors = _open(browser, out.as_uri(), {"file", "data"})
+    try:
+        assert not errors
+        page.locator("#gaitdyn-play").click()
+        page.locator("#gaitdyn-slider").fill("250")
+        assert page.text_content("#gaitdyn-readout") == "0.50 s of 2.00 s"
+    finally:
+        page.close()

@@ -120,3 +120,20 @@ def test_bad_inputs(walk):
         build_scene(Trajectory(walk.urdf, walk.time, walk.q, forces={"nowhere": walk.forces["sole_r"]}))
     with pytest.raises(ModelError, match="meshes"):
         build_scene(walk, meshes="fancy")
+
+
+def test_trunk_mesh_carries_arms_at_the_shoulders(walk):
+    """HAT's mass holds the arms (Winter): its mesh hangs one arm each side of the trunk box."""
+    _, _, visual = load(walk.urdf)
+    box = visual.geometryObjects[visual.getGeometryId("hat_0")].geometry
+    half = np.array(box.halfSide)
+    geom = _objects(build_scene(walk))["/meshcat/gaitdyn/model/root/hat_0"]["geometries"][0]
+    v = _f32(geom["data"]["attributes"]["position"]["array"]).reshape(-1, 3)  # the box's own frame
+    inside = np.all(np.abs(v) <= half + 1e-5, axis=1)
+    right, left = v[~inside & (v[:, 2] > half[2])], v[~inside & (v[:, 2] < -half[2])]
+    assert len(right) > 100 and len(left) > 100  # an arm on either side of the trunk box
+    assert right[:, 2].max() == pytest.approx(-left[:, 2].min(), abs=0.01)  # symmetric
+    for arm in (right, left):
+        top, bottom = arm[:, 1].max(), arm[:, 1].min()
+        assert top <= half[1] + 1e-5  # hung from the shoulders, not above them
+        assert top - bottom > half[1]  # longer than half the trunk: down past the waist

@@ -167,9 +167,12 @@ _CONTROLS = """(function () {
   slider.addEventListener("input", function () {
     anim().pause();
     anim().seek(slider.value / 1000 * info.duration);
+    follow();
     show();
   });
-  (function tick() { if (window.gaitdynReady()) { follow(); show(); } requestAnimationFrame(tick); })();
+  // Right after meshcat's animator has moved the scene, before the frame is drawn.
+  var update = viewer.animator.update.bind(viewer.animator);
+  viewer.animator.update = function () { update(); if (window.gaitdynReady()) { follow(); show(); } };
   window.gaitdyn.now = now;
 })();
 """

@@ -216,19 +216,19 @@ _SIDES = {"r": "right", "l": "left"}
 def contact_cycles(trajectory: Trajectory) -> list[tuple[str, float, float]]:
     """Gait cycles from the onsets of each foot's contact force: ``(side, start, end)`` in s.
 
-    A cycle runs from one onset of loading (a foot strike: the force turns finite and non-zero) to
-    the next onset on the same foot. Only frames named for a side (``*_r``, ``*_l``) count, and
-    only cycles lasting :data:`CYCLE_RANGE_S` (a longer one hides a strike off the plates). Times
-    are from the trajectory's first sample.
+    A cycle runs from one onset of loading (a foot strike: the force turns finite and non-zero after
+    a sample without) to the next onset on the same foot; right cycles come first. Only frames
+    named for a side (``*_r``, ``*_l``) count, and only cycles lasting :data:`CYCLE_RANGE_S` (a
+    longer one hides a strike off the plates). Times are from the trajectory's first sample.
 
     Examples
     --------
     >>> import numpy as np
     >>> from gaitdyn.models import compass
     >>> t = np.linspace(0, 3, 301)
-    >>> f = np.where((t % 1.2 < 0.7)[:, None], [0.0, 700.0, 0.0], np.nan)
+    >>> f = np.where(((t - 0.1) % 1.2 < 0.7)[:, None], [0.0, 700.0, 0.0], np.nan)
     >>> contact_cycles(Trajectory(compass(), t, np.zeros((301, 2)), forces={"sole_r": f}))
-    [('right', 0.0, 1.2), ('right', 1.2, 2.4)]
+    [('right', 0.1, 1.3), ('right', 1.3, 2.5)]
     """
     times = trajectory.time - trajectory.time[0]
     out = []
@@ -238,11 +238,11 @@ def contact_cycles(trajectory: Trajectory) -> list[tuple[str, float, float]]:
             continue
         magnitude = np.linalg.norm(np.asarray(force, float), axis=1)
         loaded = np.isfinite(magnitude) & (magnitude > 1e-9)
-        onsets = np.flatnonzero(loaded & ~np.r_[False, loaded[:-1]])
+        onsets = 1 + np.flatnonzero(loaded[1:] & ~loaded[:-1])  # loaded at the start is no strike
         lo, hi = CYCLE_RANGE_S
         out += [(side, round(float(times[a]), 9), round(float(times[b]), 9))
                 for a, b in zip(onsets[:-1], onsets[1:], strict=True) if lo <= times[b] - times[a] <= hi]
-    return sorted(out, key=lambda c: (c[1], c[0]))
+    return sorted(out, key=lambda c: (c[0] != "right", c[1]))  # the readout prefers the right side
 
 
 def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: str = "human",
