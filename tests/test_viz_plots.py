@@ -5,7 +5,15 @@ import pinocchio as pin
 import pytest
 
 from gaitdyn.models import load
-from gaitdyn.viz.plots import plot_cycles, plot_grf, plot_joint_angles, plot_joint_moments, read_normative
+from gaitdyn.viz.plots import (
+    plot_cycles,
+    plot_grf,
+    plot_joint_angles,
+    plot_joint_moments,
+    read_normative,
+    stance_phases,
+    toe_off_percent,
+)
 from gaitdyn.viz.samples import body7_walk
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -64,7 +72,8 @@ def test_joint_moments_units(walk, tmp_path):
 def test_grf_over_time(walk, tmp_path):
     model, _, _ = load(walk.urdf)
     weight = sum(i.mass for i in model.inertias) * 9.80665
-    fig = plot_grf(walk.time, walk.forces, body_weight=weight, path=tmp_path / "grf.png")
+    fig = plot_grf(walk.time, walk.forces, body_weight=weight, path=tmp_path / "grf.png", over="time",
+                   medio_lateral=True)
     assert (tmp_path / "grf.png").read_bytes()[:8] == PNG
     assert [ax.get_ylabel() for ax in fig.axes] == [
         "anterior-posterior (X) (BW)", "vertical (Y) (BW)", "medio-lateral (Z) (BW)"]
@@ -89,3 +98,68 @@ def test_normative_csv_errors(tmp_path):
     bad.write_text("pct,avg\n0,1\n")
     with pytest.raises(ValueError, match="lacks column"):
         read_normative(bad)
+
+
+def test_grf_over_stance_planar(walk, tmp_path):
+    """Default: percent of each complete stance, no medio-lateral panel for planar data."""
+    model, _, _ = load(walk.urdf)
+    weight = sum(i.mass for i in model.inertias) * 9.80665
+    assert all(np.nanmax(np.abs(f[:, 2])) == 0 for f in walk.forces.values())  # planar sample
+    fig = plot_grf(walk.time, walk.forces, body_weight=weight, path=tmp_path / "grf.png")
+    assert [ax.get_title() for ax in fig.axes] == ["anterior-posterior (X)", "vertical (Y)"]
+    assert all(ax.get_xlabel() == "Stance (%)" and ax.get_xlim() == (0.0, 100.0) for ax in fig.axes)
+    from scipy.interpolate import interp1d
+
+    for line in fig.axes[1].get_lines():
+        foot = line.get_label()
+        fy = walk.forces[foot][:, 1] / weight
+        on = np.isfinite(fy).astype(int)
+        starts, ends = np.flatnonzero(np.diff(on) == 1) + 1, np.flatnonzero(np.diff(on) == -1)
+        spans = [(a, ends[ends >= a].min()) for a in starts if (ends >= a).any()]  # begun and ended inside
+        assert line.get_gid() == f"{foot}: mean of {len(spans)} stance{'s' if len(spans) != 1 else ''}"
+        assert len(spans) >= 2
+        # a second resampling: each stance's samples over the fraction of its duration
+        curves = [interp1d((walk.time[a:b + 1] - walk.time[a]) / (walk.time[b] - walk.time[a]), fy[a:b + 1])(
+            np.linspace(0, 1, 101)) for a, b in spans]
+        np.testing.assert_allclose(line.get_xdata(), np.linspace(0, 100, 101))
+        np.testing.assert_allclose(line.get_ydata(), np.mean(curves, axis=0), rtol=1e-12)
+
+
+def test_grf_without_a_complete_stance_says_so():
+    t = np.linspace(0, 1, 101)
+    on = np.c_[np.zeros(101), np.full(101, 700.0), np.zeros(101)]  # loaded from the first to the last sample
+    fig = plot_grf(t, {"sole_r": on, "sole_l": np.where((t > 0.2) & (t < 0.6), 1, np.nan)[:, None] * on})
+    assert [line.get_label() for line in fig.axes[1].get_lines()] == ["sole_r (no complete stance)", "sole_l"]
+    assert stance_phases(on) == []
+
+
+def test_toe_off_lines_on_cycle_plots(walk):
+    from types import SimpleNamespace as Event
+
+    events = [Event(label="Foot Off", context="r", time=t) for t in (0.62, 1.60)]
+    toe_off = toe_off_percent(events, {"r": [(0.0, 1.0, True), (1.0, 2.0, True), (2.0, 3.0, True)]})
+    assert toe_off == {"r": [62.0, 60.0]}
+    fig = plot_joint_angles({"knee flexion": _cycles(walk, "knee", -1.0)}, toe_off=toe_off, normative=None)
+    (line,) = [ln for ln in fig.axes[0].get_lines() if ln.get_label() == "toe-off (right)"]
+    assert line.get_xdata()[0] == pytest.approx(61.0)
+    assert [ln.get_label() for ln in fig.axes[0].get_lines()] == ["right", "left", "toe-off (right)"]
+
+
+def test_reference_curves_by_default():
+    """Winter's subject behind the angles when the shared data hold Table A.1; the figure says what it is."""
+    from conftest import shared_path
+
+    shared_path("data", "winter", "WinterTableA1.txt")
+    flat = {"r": np.zeros(101)}  # one cycle: no SD band of its own
+    fig = plot_joint_angles({"knee flexion": flat, "hip flexion": flat})
+    for ax in fig.axes:
+        (ref,) = [ln for ln in ax.get_lines() if ln.get_label() == "reference (1 subject)"]
+        assert len(ax.collections) == 0  # one stride: a line, no SD band
+    knee = [ln for ln in fig.axes[0].get_lines() if ln.get_label() == "reference (1 subject)"][0].get_ydata()
+    assert 55 <= knee.max() <= 75  # peak swing knee flexion of normal walking
+    assert knee[np.argmax(knee)] == knee.max() and 60 <= np.argmax(knee) <= 80  # in swing, 60-80 % of the cycle
+    assert "Winter (2009) Table A.1" in fig._supxlabel.get_text()
+    moments = plot_joint_moments({"knee extension": flat})
+    assert "no normative reference" in moments._supxlabel.get_text()
+    assert [ln.get_label() for ln in plot_joint_angles({"knee flexion": flat}, normative=None).axes[0].get_lines()] \
+        == ["right"]

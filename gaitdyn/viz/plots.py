@@ -12,13 +12,23 @@ cycles : dict[str, dict[str, array (n_cycles, n_points)]]
     cycle (gaitdyn uses 101). A single cycle may be given as a 1-D array.
 units : str or dict[str, str]
     The unit of every variable, or per variable (``"deg"``, ``"N·m/kg"``, ``"N"``, ``"BW"``).
-normative : dict[str, str | path | tuple]
+normative : dict[str, str | path | tuple] or "reference"
     Per variable, a CSV with columns ``percent, mean, sd`` (``#`` comment lines allowed: put the
-    citation there), or a ``(percent, mean, sd)`` tuple of arrays. Drawn as a grey band.
+    citation there), or a ``(percent, mean, sd)`` tuple of arrays. Drawn as a grey band. The angle
+    and moment plots default to ``"reference"``: the curves :func:`gaitdyn.viz.normative.reference`
+    finds (see that module for what they are and where they come from), with their source written
+    under the figure, or a line saying that none was found.
+toe_off : dict[str, float or array]
+    Per side, toe-off as percent of the cycle (one value, or one per cycle: their mean is drawn),
+    a dotted vertical line in the side's colour.
 
 Each panel has one solid line per side (the mean, label ``"right"``/``"left"``), a band of ±1 SD
 around it, and a dashed ``"normative"`` line when a normative band is given. Panels are titled by
 variable; the y label carries the unit in parentheses, the x label is ``Gait cycle (%)``.
+
+The ground reaction force is drawn over the stance phase (0-100 % of each foot's contact, mean
+and SD over the complete stances) unless asked for over time, and without a medio-lateral panel
+when every foot's medio-lateral force is zero (planar data).
 
 Examples
 --------
@@ -63,6 +73,23 @@ def _figure(n_panels: int, *, ncols: int | None = None, panel_size=(4.2, 3.0)):
         ax.grid(True, color="0.9", linewidth=0.8)
         ax.set_axisbelow(True)
     return fig, axes
+
+
+def _finish(fig: Figure, axes, title: str | None, path, note: str | None = None) -> Figure:
+    """One legend for all panels (right of them), the title, a note under them, and the PNG when a path is given."""
+    handles = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            handles.setdefault(label, handle)
+    if handles:
+        fig.legend(handles.values(), handles.keys(), loc="outside right upper", frameon=False, fontsize="small")
+    if title:
+        fig.suptitle(title)
+    if note:
+        fig.supxlabel(note, fontsize="x-small", color="0.35")
+    if path is not None:
+        save_png(fig, path)
+    return fig
 
 
 def save_png(fig: Figure, path: str | os.PathLike, *, dpi: int = 150) -> None:
@@ -110,6 +137,16 @@ def _normative(value):
     return percent, mean, sd
 
 
+def _nan_mean_sd(data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and SD (ddof 1) over the rows, ignoring NaN; NaN where too few values (no warning)."""
+    finite = np.isfinite(data)
+    count = finite.sum(axis=0)
+    filled = np.where(finite, data, 0.0)
+    mean = np.where(count > 0, filled.sum(axis=0) / np.maximum(count, 1), np.nan)
+    squares = np.where(finite, (data - mean) ** 2, 0.0).sum(axis=0)
+    return mean, np.where(count > 1, np.sqrt(squares / np.maximum(count - 1, 1)), np.nan)
+
+
 def _unit(units, name: str) -> str:
     if isinstance(units, Mapping):
         return units.get(name, "")
@@ -117,11 +154,38 @@ def _unit(units, name: str) -> str:
 
 
 def _colour(side: str, i: int) -> str:
-    return SIDE_COLOURS.get(side, _OTHER[i % len(_OTHER)])
+    return SIDE_COLOURS.get(str(side).lower(), _OTHER[i % len(_OTHER)])
+
+
+def toe_off_percent(events, cycles: Mapping[str, list]) -> dict[str, list[float]]:
+    """Toe-off of each cycle as percent of that cycle, per side: the ``toe_off`` the cycle plots take.
+
+    Parameters
+    ----------
+    events : iterable
+        Gait events with ``label`` (``"Foot Off"`` counts), ``context`` (the side) and ``time`` (s).
+    cycles : dict of str to list of (start, end, ...)
+        Per side, the cycles' start and end times, s (the side names as the events' contexts).
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as E
+    >>> toe_off_percent([E(label="Foot Off", context="Right", time=1.6)], {"Right": [(1.0, 2.0, True)]})
+    {'Right': [60.0]}
+    """
+    out: dict[str, list[float]] = {}
+    for side, spans in cycles.items():
+        offs = [e.time for e in events if e.label == "Foot Off" and e.context == side]
+        for start, end, *_ in spans:
+            inside = [t for t in offs if start < t < end]
+            if inside:
+                out.setdefault(side, []).append(round(100.0 * (inside[0] - start) / (end - start), 9))
+    return out
 
 
 def plot_cycles(cycles: Mapping[str, Mapping[str, np.ndarray]], /, *, units="", path=None,
-                normative: Mapping | None = None, title: str | None = None, ncols: int | None = None) -> Figure:
+                normative: Mapping | str | None = None, title: str | None = None, ncols: int | None = None,
+                toe_off: Mapping | None = None, note: str | None = None) -> Figure:
     """Variables over the gait cycle: per side the mean and a ±1 SD band; optional normative band.
 
     Parameters
@@ -132,12 +196,17 @@ def plot_cycles(cycles: Mapping[str, Mapping[str, np.ndarray]], /, *, units="", 
         Unit of the variables (one for all, or per variable).
     path : path-like, optional
         Write the figure there as PNG.
-    normative : dict of str to CSV path or (percent, mean, sd), optional
-        Normative bands per variable.
+    normative : dict of str to CSV path or (percent, mean, sd), or "reference", optional
+        Normative bands per variable (an SD of zero draws the mean line alone); ``"reference"``:
+        :func:`gaitdyn.viz.normative.reference` for these variables, its source in the note.
     title : str, optional
         Figure title.
     ncols : int, optional
         Panels per row (default up to 3).
+    toe_off : dict of str to float or array, optional
+        Per side, toe-off in percent of the cycle (per cycle, or already a mean).
+    note : str, optional
+        A line under the panels (a source, a caveat).
 
     Returns
     -------
@@ -145,41 +214,49 @@ def plot_cycles(cycles: Mapping[str, Mapping[str, np.ndarray]], /, *, units="", 
     """
     if not cycles:
         raise InputShapeError("plot_cycles needs at least one variable")
+    if isinstance(normative, str):
+        from gaitdyn.viz.normative import reference
+
+        normative, source = reference(cycles, kind=normative)
+        note = "; ".join(n for n in (note, source) if n)
     fig, axes = _figure(len(cycles), ncols=ncols)
     for ax, (name, sides) in zip(axes, cycles.items(), strict=True):
         unit = _unit(units, name)
         if normative and name in normative:
             pct, mean, sd = _normative(normative[name])
-            ax.fill_between(pct, mean - sd, mean + sd, color="0.6", alpha=0.35, linewidth=0,
-                            label="normative ± SD")
-            ax.plot(pct, mean, color="0.45", linestyle="--", linewidth=1.2, label="normative")
+            if np.any(sd > 0):
+                ax.fill_between(pct, mean - sd, mean + sd, color="0.6", alpha=0.35, linewidth=0,
+                                label="normative ± SD")
+            ax.plot(pct, mean, color="0.45", linestyle="--", linewidth=1.2,
+                    label="normative" if np.any(sd > 0) else "reference (1 subject)")
         for i, (side, data) in enumerate(sides.items()):
             data = np.atleast_2d(np.asarray(data, float))
             if data.ndim != 2 or data.shape[1] < 2:
                 raise InputShapeError(f"{name!r} {side!r}: cycles must be (n_cycles, n_points), got {data.shape}")
             pct = np.linspace(0.0, 100.0, data.shape[1])
-            mean = np.nanmean(data, axis=0)
+            mean, sd = _nan_mean_sd(data)
             colour = _colour(side, i)
             if data.shape[0] > 1:
-                sd = np.nanstd(data, axis=0, ddof=1)
                 ax.fill_between(pct, mean - sd, mean + sd, color=colour, alpha=0.2, linewidth=0)
             n = data.shape[0]
-            ax.plot(pct, mean, color=colour, linewidth=1.8, label=SIDE_LABELS.get(side, side))
+            ax.plot(pct, mean, color=colour, linewidth=1.8, label=SIDE_LABELS.get(side, str(side).lower()))
             ax.lines[-1].set_gid(f"{side}: mean of {n} cycle{'s' if n != 1 else ''}")
+        for i, (side, percent) in enumerate((toe_off or {}).items()):
+            if side in sides and np.isfinite(np.nanmean(percent)):
+                ax.axvline(float(np.nanmean(percent)), color=_colour(side, i), linestyle=":", linewidth=1.2,
+                           label=f"toe-off ({SIDE_LABELS.get(side, str(side).lower())})")
         ax.set_title(name)
         ax.set_xlabel("Gait cycle (%)")
         ax.set_ylabel(f"{name} ({unit})" if unit else name)
         ax.set_xlim(0, 100)
-        ax.legend(frameon=False, fontsize="small")
-    if title:
-        fig.suptitle(title)
-    if path is not None:
-        save_png(fig, path)
-    return fig
+    return _finish(fig, axes, title, path, note)
 
 
-def plot_joint_angles(cycles, /, *, path=None, normative=None, title="Joint angles") -> Figure:
+def plot_joint_angles(cycles, /, *, path=None, normative="reference", title="Joint angles", toe_off=None) -> Figure:
     """Joint angles over the gait cycle, in degrees (``cycles`` as for :func:`plot_cycles`, in deg).
+
+    By default the reference curves of :mod:`gaitdyn.viz.normative` are drawn behind (``normative=None``:
+    none); ``toe_off`` as for :func:`plot_cycles`.
 
     Examples
     --------
@@ -188,12 +265,14 @@ def plot_joint_angles(cycles, /, *, path=None, normative=None, title="Joint angl
     >>> fig.axes[0].get_ylabel()
     'hip flexion (deg)'
     """
-    return plot_cycles(cycles, units="deg", path=path, normative=normative, title=title)
+    return plot_cycles(cycles, units="deg", path=path, normative=normative, title=title, toe_off=toe_off)
 
 
-def plot_joint_moments(cycles, /, *, normalised: bool = True, path=None, normative=None,
-                       title="Net internal joint moments") -> Figure:
+def plot_joint_moments(cycles, /, *, normalised: bool = True, path=None, normative="reference",
+                       title="Net internal joint moments", toe_off=None) -> Figure:
     """Joint moments over the gait cycle, in N·m/kg (``normalised``) or N·m.
+
+    ``normative`` and ``toe_off`` as for :func:`plot_joint_angles`.
 
     Examples
     --------
@@ -202,13 +281,36 @@ def plot_joint_moments(cycles, /, *, normalised: bool = True, path=None, normati
     >>> fig.axes[0].get_ylabel()
     'knee extension (N·m)'
     """
-    return plot_cycles(cycles, units="N·m/kg" if normalised else "N·m", path=path, normative=normative,
-                       title=title)
+    return plot_cycles(cycles, units="N·m/kg" if normalised else "N·m", path=path,
+                       normative=normative if normalised or normative != "reference" else None, title=title,
+                       toe_off=toe_off)
+
+
+def stance_phases(force: np.ndarray) -> list[tuple[int, int]]:
+    """Complete stance phases of one foot: ``(first, last)`` sample of each run of contact.
+
+    Contact is a finite, non-zero vertical force (NaN or 0 where the foot is unloaded). A run that
+    touches the first or the last sample may have begun before the recording or go on after it:
+    it is left out.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> fy = np.array([5.0, 0, 0, 3, 4, 2, np.nan, 1, 1, np.nan, 2])
+    >>> stance_phases(np.c_[0 * fy, fy, 0 * fy])
+    [(3, 5), (7, 8)]
+    """
+    fy = np.asarray(force, float)[:, 1]
+    on = np.isfinite(fy) & (fy != 0)
+    edges = np.flatnonzero(np.diff(np.r_[0, on.astype(np.int8), 0]))
+    runs = zip(edges[::2], edges[1::2] - 1, strict=True)
+    return [(int(a), int(b)) for a, b in runs if a > 0 and b < len(fy) - 1 and b > a]
 
 
 def plot_grf(time, forces: Mapping[str, np.ndarray], /, *, body_weight: float | None = None, path=None,
-             cycle: bool = False, title: str = "Ground reaction force") -> Figure:
-    """Ground reaction force over time (or over the cycle): one panel per component, a line per foot.
+             cycle: bool = False, title: str = "Ground reaction force", over: str = "stance",
+             medio_lateral: bool | None = None) -> Figure:
+    """Ground reaction force over the stance phase (or time, or the cycle): a panel per component, a line per foot.
 
     Parameters
     ----------
@@ -222,43 +324,73 @@ def plot_grf(time, forces: Mapping[str, np.ndarray], /, *, body_weight: float | 
     path : path-like, optional
         Write the figure there as PNG.
     cycle : bool
-        ``time`` is percent of the gait cycle.
+        ``time`` is percent of the gait cycle: drawn as given.
+    over : {"stance", "time"}
+        ``"stance"`` (default): each foot's complete stance phases (:func:`stance_phases`), each
+        resampled to 0-100 % of stance, their mean (and ±1 SD band over several); falls back to
+        time when no foot has a complete stance. ``"time"``: the whole trial over time.
+    medio_lateral : bool, optional
+        Draw the medio-lateral (Z) panel; default: when some foot's Z force is non-zero.
 
     Returns
     -------
     matplotlib.figure.Figure
-        Three axes (X, Y, Z), each with one line per foot labelled by its key.
+        Two or three axes (X, Y and maybe Z), each with one line per foot labelled by its key.
 
     Examples
     --------
     >>> import numpy as np
     >>> t = np.linspace(0, 1, 101)
     >>> f = np.c_[np.zeros(101), 700 * np.sin(np.pi * t), np.zeros(101)]
-    >>> fig = plot_grf(t, {"sole_r": f}, body_weight=700.0)
-    >>> len(fig.axes), fig.axes[1].get_ylabel()
-    (3, 'vertical (Y) (BW)')
+    >>> fig = plot_grf(t, {"sole_r": f}, body_weight=700.0, over="time")
+    >>> len(fig.axes), fig.axes[1].get_ylabel(), fig.axes[1].get_xlabel()
+    (2, 'vertical (Y) (BW)', 'Time (s)')
     """
+    if over not in ("stance", "time"):
+        raise InputShapeError(f"over must be 'stance' or 'time', got {over!r}")
     time = np.asarray(time, float)
-    fig, axes = _figure(3, ncols=3)
-    unit = "BW" if body_weight else "N"
-    for i, (name, force) in enumerate(forces.items()):
+    arrays = {}
+    for name, force in forces.items():
         force = np.asarray(force, float)
         if force.shape != (len(time), 3):
             raise InputShapeError(f"force {name!r} must be ({len(time)}, 3), got {force.shape}")
-        if body_weight:
-            force = force / body_weight
+        arrays[name] = force / body_weight if body_weight else force
+    if medio_lateral is None:
+        medio_lateral = any(np.nanmax(np.abs(f[:, 2]), initial=0.0) > 0 for f in arrays.values())
+    stances = {name: stance_phases(f) for name, f in arrays.items()}
+    by_stance = over == "stance" and not cycle and any(stances.values())
+    components = GRF_COMPONENTS if medio_lateral else GRF_COMPONENTS[:2]
+    fig, axes = _figure(len(components), ncols=len(components))
+    unit = "BW" if body_weight else "N"
+    pct = np.linspace(0.0, 100.0, 101)
+    for i, (name, force) in enumerate(arrays.items()):
         side = name.rsplit("_", 1)[-1] if "_" in name else name
-        for ax, component in zip(axes, force.T, strict=True):
-            ax.plot(time, component, color=_colour(side, i), linewidth=1.6, label=name)
-    for ax, label in zip(axes, GRF_COMPONENTS, strict=True):
+        colour = _colour(side, i)
+        if not by_stance:
+            for ax, k in zip(axes, range(len(components)), strict=True):
+                ax.plot(time, force[:, k], color=colour, linewidth=1.6, label=name)
+            continue
+        if not stances[name]:  # said in the legend, not left out silently
+            for ax in axes:
+                ax.plot([], [], color=colour, linewidth=1.6, label=f"{name} (no complete stance)")
+            continue
+        stack = np.array([[np.interp(np.linspace(time[a], time[b], 101), time[a:b + 1], force[a:b + 1, k])
+                           for k in range(len(components))] for a, b in stances[name]])  # (n, comp, 101)
+        n = len(stack)
+        for ax, k in zip(axes, range(len(components)), strict=True):
+            if n > 1:
+                mean, sd = stack[:, k].mean(axis=0), stack[:, k].std(axis=0, ddof=1)
+                ax.fill_between(pct, mean - sd, mean + sd, color=colour, alpha=0.2, linewidth=0)
+            ax.plot(pct, stack[:, k].mean(axis=0), color=colour, linewidth=1.6, label=name)
+            ax.lines[-1].set_gid(f"{name}: mean of {n} stance{'s' if n != 1 else ''}")
+    for ax, label in zip(axes, components, strict=True):
         ax.set_title(label)
-        ax.set_xlabel("Gait cycle (%)" if cycle else "Time (s)")
+        ax.set_xlabel("Stance (%)" if by_stance else "Gait cycle (%)" if cycle else "Time (s)")
         ax.set_ylabel(f"{label} ({unit})")
-        if len(time):
+        if by_stance:
+            ax.set_xlim(0, 100)
+        elif len(time):
             ax.set_xlim(time[0], time[-1])
-        ax.legend(frameon=False, fontsize="small")
-    if title:
-        fig.suptitle(title)
-    if path is not None:
-        save_png(fig, path)
-    return fig
+    note = "complete stance phases only (a contact cut by the start or end of the recording is left out)" \
+        if by_stance else None
+    return _finish(fig, axes, title, path, note)
