@@ -7,6 +7,7 @@ import subprocess
 import sys
 import time
 import urllib.request
+from contextlib import contextmanager
 from urllib.parse import urlparse
 
 import psutil
@@ -50,12 +51,25 @@ def test_in_process_server_binds_loopback_on_free_ports(npz):
     assert _refused(port)
 
 
-def test_cli_serve_loopback_only_and_sigint_leaves_nothing(npz):
-    proc = subprocess.Popen([sys.executable, "-m", "gaitdyn.cli", "replay", str(npz.parent), "--serve"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+@contextmanager
+def _served(args, **popen):
+    """``gaitdyn replay ARGS --serve`` in a subprocess: (process, its first stdout line); killed if left running."""
+    proc = subprocess.Popen([sys.executable, "-m", "gaitdyn.cli", "replay", *args, "--serve"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen)
     try:
         line = proc.stdout.readline()
         assert "http://127.0.0.1:" in line, line + proc.stderr.read()
+        yield proc, line
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        proc.stdout.close()
+        proc.stderr.close()
+
+
+def test_cli_serve_loopback_only_and_sigint_leaves_nothing(npz):
+    with _served([str(npz.parent)]) as (proc, line):
         url = line.split()[3]
         port = urlparse(url).port
         listening = _listening(proc.pid)
@@ -65,12 +79,6 @@ def test_cli_serve_loopback_only_and_sigint_leaves_nothing(npz):
         assert urllib.request.urlopen(url, timeout=5).status == 200
         proc.send_signal(signal.SIGINT)
         assert proc.wait(timeout=10) == 130
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        proc.stdout.close()
-        proc.stderr.close()
     assert not psutil.pid_exists(proc.pid) or psutil.Process(proc.pid).status() == psutil.STATUS_ZOMBIE
     assert _refused(port)
 
@@ -147,29 +155,14 @@ def test_busy_port_one_line(npz, capsys):
     assert err.count("\n") == 1 and f"port {port}" in err and "in use" in err, err
 
 
-def _serve_until_url(args, **popen):
-    proc = subprocess.Popen([sys.executable, "-m", "gaitdyn.cli", "replay", *args, "--serve"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen)
-    line = proc.stdout.readline()
-    return proc, line
-
-
 @pytest.mark.parametrize("sig, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_sigint_stops_a_server_that_inherited_sigint_ignored(npz, sig, status):
     """As under ``nohup`` or ``cmd &`` in a script: SIGINT ignored in the inherited disposition."""
-    proc, line = _serve_until_url([str(npz)], preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
-    try:
-        assert "http://127.0.0.1:" in line, line + proc.stderr.read()
+    with _served([str(npz)], preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN)) as (proc, line):
         port = urlparse(line.split()[3]).port
         assert psutil.Process(proc.pid).status() != psutil.STATUS_ZOMBIE
         proc.send_signal(sig)
         assert proc.wait(timeout=10) == status
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        proc.stdout.close()
-        proc.stderr.close()
     assert _refused(port)
 
 
