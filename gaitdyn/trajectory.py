@@ -15,6 +15,9 @@ A trajectory is one ``.npz`` file holding
     ground slope, rad, positive downhill in +X (the ground plane is drawn tilted);
 ``com`` (optional)
     (N, 3) whole-body CoM, m.
+``cycles/<side>`` (optional)
+    (k, 2) start and end times (s, on ``time``'s clock) of that side's gait cycles, heel strike to
+    heel strike: the replay shows the percent of the cycle (``side`` ``"right"`` or ``"left"``).
 
 Examples
 --------
@@ -128,6 +131,7 @@ class Trajectory:
     cops: dict[str, np.ndarray] = field(default_factory=dict)
     slope: float = 0.0
     com: np.ndarray | None = None
+    cycles: dict[str, np.ndarray] = field(default_factory=dict)
 
     def __post_init__(self):
         self.time = np.asarray(self.time, dtype=float)
@@ -138,6 +142,10 @@ class Trajectory:
         for name, arr in (*self.forces.items(), *self.cops.items()):
             if np.shape(arr) != (n, 3):
                 raise InputShapeError(f"contact array for {name!r} must be ({n}, 3), got {np.shape(arr)}")
+        self.cycles = {side: np.asarray(c, float).reshape(-1, 2) for side, c in self.cycles.items()}
+        for side, c in self.cycles.items():
+            if not (np.all(np.isfinite(c)) and np.all(c[:, 1] > c[:, 0])):
+                raise InputShapeError(f"cycles of {side!r} must be finite (start, end) rows with end > start")
 
     @property
     def rate(self) -> float:
@@ -153,6 +161,8 @@ class Trajectory:
             arrays[f"cops/{name}"] = np.asarray(arr, float)
         if self.com is not None:
             arrays["com"] = np.asarray(self.com, float)
+        for side, c in self.cycles.items():
+            arrays[f"cycles/{side}"] = c
         with atomic_write(path, "wb") as fh:
             np.savez_compressed(fh, **arrays)
 
@@ -167,7 +177,8 @@ class Trajectory:
                 forces = {k.split("/", 1)[1]: z[k] for k in keys if k.startswith("forces/")}
                 cops = {k.split("/", 1)[1]: z[k] for k in keys if k.startswith("cops/")}
                 return cls(str(z["urdf"]), z["time"], z["q"], forces, cops, float(z["slope"]),
-                           z["com"] if "com" in keys else None)
+                           z["com"] if "com" in keys else None,
+                           {k.split("/", 1)[1]: z[k] for k in keys if k.startswith("cycles/")})
         except KeyError as exc:
             raise FileFormatError(f"{path} is not a gaitdyn trajectory: it lacks the array {exc}; "
                                   f"give {EXPECTED}") from exc

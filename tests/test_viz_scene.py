@@ -137,3 +137,17 @@ def test_trunk_mesh_carries_arms_at_the_shoulders(walk):
         top, bottom = arm[:, 1].max(), arm[:, 1].min()
         assert top <= half[1] + 1e-5  # hung from the shoulders, not above them
         assert top - bottom > half[1]  # longer than half the trunk: down past the waist
+
+
+def test_cycles_travel_with_the_trajectory(walk, tmp_path):
+    """Events the pipeline found (not the plates' contacts) reach the page's readout, on its clock."""
+    t0 = 2.5
+    shifted = Trajectory(walk.urdf, walk.time + t0, walk.q, walk.forces, walk.cops,
+                         cycles={"Left": [(t0 + 0.1, t0 + 0.9)], "right": [[t0 + 0.3, t0 + 1.0]]})
+    shifted.save(tmp_path / "t.npz")
+    back = Trajectory.load(tmp_path / "t.npz")
+    scene = build_scene(back)
+    assert scene.cycles == [("right", pytest.approx(0.3), pytest.approx(1.0)), ("left", pytest.approx(0.1),
+                                                                                 pytest.approx(0.9))]
+    with pytest.raises(InputShapeError, match="end > start"):
+        Trajectory(walk.urdf, walk.time, walk.q, cycles={"right": [(1.0, 0.5)]})

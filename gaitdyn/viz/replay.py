@@ -413,8 +413,13 @@ class ReplayServer:
             def get(self):
                 raise tornado.web.HTTPError(404)
 
+        class NoIcon(PageHandler):  # browsers ask for one: answer without a 404 in the log
+            def get(self):
+                self.set_status(204)
+
         return tornado.web.Application([(r"/", PageHandler), (r"/main.min.js", ScriptHandler),
-                                        (r"/ws", SceneSocket)], default_handler_class=Nothing)
+                                        (r"/ws", SceneSocket), (r"/favicon.ico", NoIcon)],
+                                       default_handler_class=Nothing)
 
     def start(self) -> ReplayServer:
         """Bind ``127.0.0.1:port`` and serve in a daemon thread; return self once listening.

@@ -265,7 +265,8 @@ def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: s
         Draw the whole-body centre of mass.
     cycles : list of (side, start, end), optional
         Gait cycles for the page's percent readout, times in s from the trajectory's first sample.
-        Default: :func:`contact_cycles` of the trajectory's forces.
+        Default: the trajectory's own :attr:`~gaitdyn.trajectory.Trajectory.cycles`, else
+        :func:`contact_cycles` of its forces.
 
     Returns
     -------
@@ -289,6 +290,10 @@ def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: s
     n = len(trajectory.time)
     times = trajectory.time - trajectory.time[0]
     scene = Scene(duration=float(times[-1]) if n > 1 else 0.0, meshes=meshes, slope=float(trajectory.slope))
+    if cycles is None and trajectory.cycles:
+        cycles = [(side.lower(), a - trajectory.time[0], b - trajectory.time[0])
+                  for side in sorted(trajectory.cycles, key=lambda s: s.lower() != "right")
+                  for a, b in trajectory.cycles[side]]
     scene.cycles = [(str(s), float(a), float(b)) for s, a, b in
                     (contact_cycles(trajectory) if cycles is None else cycles)]
 
