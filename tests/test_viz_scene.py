@@ -151,3 +151,11 @@ def test_cycles_travel_with_the_trajectory(walk, tmp_path):
                                                                                  pytest.approx(0.9))]
     with pytest.raises(InputShapeError, match="end > start"):
         Trajectory(walk.urdf, walk.time, walk.q, cycles={"right": [(1.0, 0.5)]})
+
+
+def test_legend_lists_what_is_drawn(walk):
+    assert "arrow = ground reaction force" in html(walk) and "centre of mass" in html(walk)
+    swing = compass_swing(duration=0.5, rate=20.0)
+    assert not swing.forces
+    page = html(swing, com=False)
+    assert "ground reaction force" not in page and "centre of mass" not in page

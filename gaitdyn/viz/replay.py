@@ -229,9 +229,11 @@ def _page(scene: Scene, title: str, script: str, body: str) -> str:
     from gaitdyn.viz.scene import COM_RGB, FOOT_COLOURS
 
     legend = (f'<span class="key" style="background:{_hex(FOOT_COLOURS["r"])}"></span>right'
-              f'<span class="key" style="background:{_hex(FOOT_COLOURS["l"])}"></span>left'
-              f'<span class="key" style="background:{_hex(COM_RGB)};border-radius:6px"></span>centre of mass'
-              '<span style="margin-left:10px">arrow = ground reaction force</span>')
+              f'<span class="key" style="background:{_hex(FOOT_COLOURS["l"])}"></span>left')
+    if scene.drawn.get("com"):
+        legend += f'<span class="key" style="background:{_hex(COM_RGB)};border-radius:6px"></span>centre of mass'
+    if scene.drawn.get("grf"):
+        legend += '<span style="margin-left:10px">arrow = ground reaction force</span>'
     return _PAGE.format(title=_html.escape(title), legend=legend, script=script, info=_info(scene), body=body,
                         controls=_CONTROLS)
 

@@ -101,6 +101,8 @@ class Scene:
         meshcat path of the node the page's camera follows (the CoM, else the root joint).
     slope : float
         Ground slope, rad (positive downhill in +X): the camera follows down it.
+    drawn : dict of str to bool
+        What the page's legend lists besides the sides: ``"com"`` (the CoM ball), ``"grf"`` (arrows).
     """
 
     commands: list[bytes] = field(default_factory=list)
@@ -112,6 +114,7 @@ class Scene:
     cycles: list[tuple[str, float, float]] = field(default_factory=list)
     follow_path: tuple[str, ...] | None = None
     slope: float = 0.0
+    drawn: dict[str, bool] = field(default_factory=dict)
 
     def add(self, command) -> None:
         """Append a meshcat command object (anything with ``lower()``) or an already lowered dict."""
@@ -388,6 +391,7 @@ def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: s
     if com:
         cpath = (*ROOT, "com")
         scene.follow_path = cpath
+        scene.drawn["com"] = True
         scene.add(SetObject(mg.Sphere(0.035), _material((*COM_RGB, 1.0)), _path(cpath)))
         _set_transform(scene, cpath, _homogeneous(None, com_path[0]))
         animate(cpath, [_track("position", "vector3", times, com_path)])
@@ -396,6 +400,7 @@ def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: s
     total_mass = float(sum(inertia.mass for inertia in model.inertias))
     if force_scale is None:
         force_scale = 0.8 / (total_mass * 9.80665) if total_mass > 0 else 1e-3
+    scene.drawn["grf"] = bool(trajectory.forces)
     for i, (frame, force) in enumerate(trajectory.forces.items()):
         key = _foot_key(frame)
         rgb = FOOT_COLOURS[key] if key else _PALETTE[i % len(_PALETTE)]
