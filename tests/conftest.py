@@ -45,3 +45,18 @@ def synthetic_files(synthetic_trial, tmp_path_factory):
     from gaitdyn.datasets import write_trial
 
     return write_trial(synthetic_trial, tmp_path_factory.mktemp("synthetic") / "trial")
+
+
+def compass_swing(*, duration: float, rate: float):
+    """The floating compass walker swinging its leg for ``duration`` s at ``rate`` Hz (a real model)."""
+    import numpy as np
+
+    from gaitdyn.models import compass_floating
+    from gaitdyn.trajectory import Trajectory
+
+    t = np.arange(0.0, duration + 0.5 / rate, 1.0 / rate)
+    q = np.zeros((len(t), 5))
+    q[:, 0], q[:, 1] = 0.5 * t, 1.0
+    q[:, 2], q[:, 3] = np.cos(0.2), np.sin(0.2)
+    q[:, 4] = -0.4 * np.cos(2 * np.pi * t)
+    return Trajectory(compass_floating(), t, q)
