@@ -55,5 +55,8 @@ def test_contact_force_law():
     assert c.force_numeric([0.0, 0.05], [0.0, 0.0])[1] < 1e-12 * weight  # 5 cm above: no force
     fx, fy = c.force_numeric([0.0, -0.005], [1.0, 0.0])  # sliding forward: friction backward at mu
     assert fx == pytest.approx(-c.friction * fy, rel=1e-6)
-    fx0, fy0 = c.force_numeric([0.0, -0.005], [0.0, -0.1])  # pressing in at 0.1 m/s: damping adds 10 %
-    assert fy0 == pytest.approx(1.1 * c.stiffness * c.smoothing * np.logaddexp(0, 5.0), rel=1e-12)
+    # pressing in at 0.1 m/s: Hunt-Crossley damping multiplies the elastic force by (1 + 0.1 c)
+    _, fy0 = c.force_numeric([0.0, -0.005], [0.0, -0.1])
+    assert fy0 == pytest.approx((1 + 0.1 * c.damping) * c.stiffness * c.smoothing * np.logaddexp(0, 5.0), rel=1e-9)
+    _, fy1 = c.force_numeric([0.0, -0.005], [0.0, 2.0 / c.damping])  # leaving fast: no pull
+    assert 0.0 <= fy1 < 1e-6 * weight

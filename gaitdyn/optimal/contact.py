@@ -5,10 +5,11 @@ Each foot touches the ground (the plane ``y = 0``) at two points of the model: t
 that the rigid one-piece foot rolls onto its heel at heel strike and over the forefoot at push-off.
 At each point, with ``d = -y`` the penetration (m) and ``(xd, yd)`` the point's velocity (m/s),
 
-``Fy = k * w * softplus(d / w) * (1 - c * yd)``,   ``Fx = -mu * Fy * tanh(xd / v_slip)``,
+``Fy = k * w * softplus(d / w) * g(1 - c * yd)``,   ``Fx = -mu * Fy * tanh(xd / v_slip)``,
 
 in the style of Ackermann & van den Bogert (2010, J Biomech 43:1055) and csu-hmc/gait2d: a linear
-spring with Hunt-Crossley damping whose contact onset is smoothed over ``w``, and Coulomb friction
+spring with Hunt-Crossley damping whose contact onset is smoothed over ``w`` (``g`` a softplus of width 0.05 that
+keeps the damping from pulling the foot down when it leaves fast), and Coulomb friction
 smoothed over the slip velocity ``v_slip``. Every force is a smooth function of the state, so a
 direct-collocation problem needs no contact schedule: swing (``d < 0``: force ~ 0), single and
 double support, heel strike and toe-off all come out of the optimisation, which is why this was
@@ -59,7 +60,7 @@ class ContactModel:
     """
 
     stiffness: float
-    damping: float = 1.0
+    damping: float = 2.0
     friction: float = 0.8
     slip_velocity: float = 0.05
     smoothing: float = 0.001
@@ -77,11 +78,11 @@ class ContactModel:
 
     def force(self, p, pd):
         """Ground reaction (Fx, Fy) on a point at ``p`` moving at ``pd`` (CasADi or numpy), N."""
-        d = -p[1] / self.smoothing
-        depth = self.smoothing * ca.log1p(ca.exp(d)) if isinstance(d, (ca.SX, ca.MX)) else \
-            self.smoothing * np.logaddexp(0.0, d)
-        fy = self.stiffness * depth * (1 - self.damping * pd[1])
-        tanh = ca.tanh if isinstance(fy, (ca.SX, ca.MX)) else np.tanh
+        symbolic = isinstance(p, (ca.SX, ca.MX))
+        depth = _softplus(-p[1], self.smoothing, symbolic)
+        factor = _softplus(1 - self.damping * pd[1], 0.05, symbolic)  # >= 0: the damping never pulls
+        fy = self.stiffness * depth * factor
+        tanh = ca.tanh if symbolic else np.tanh
         fx = -self.friction * fy * tanh(pd[0] / self.slip_velocity)
         return fx, fy
 
@@ -89,6 +90,14 @@ class ContactModel:
         """:meth:`force` on numpy arrays: ``p``, ``pd`` of shape (2,) or (2, N); returns (2,) or (2, N)."""
         fx, fy = self.force(np.asarray(p, float), np.asarray(pd, float))
         return np.array([fx, fy])
+
+
+def _softplus(x, width, symbolic):
+    """``width * log(1 + exp(x / width))``, written so that it cannot overflow."""
+    z = x / width
+    if symbolic:
+        return width * (ca.fmax(z, 0) + ca.log1p(ca.exp(-ca.fabs(z))))
+    return width * np.logaddexp(0.0, z)
 
 
 def contact_frames(sides=("r", "l")) -> tuple[str, ...]:

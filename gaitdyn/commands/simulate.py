@@ -1,0 +1,75 @@
+"""``gaitdyn simulate``: a tracking or predictive body7 gait by optimal control, with its outputs."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from gaitdyn.errors import ModelError
+
+EXAMPLE = ("Examples: gaitdyn simulate --height 1.80 --mass 72.6 --sex male --speed 1.3 --track winter -o walk; "
+           "gaitdyn simulate --height 1.65 --mass 60 --sex female --speed 1.1 -o predicted")
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser("simulate", help="walking by optimal control: track Winter's stride or predict (min effort)",
+                       description="Solve a periodic body7 gait by direct collocation (CasADi, IPOPT) and write "
+                       "the trajectory, joint torques, per-foot GRF and CoP, plots and a replay. " + EXAMPLE)
+    p.add_argument("--height", type=float, required=True, help="body height, m")
+    p.add_argument("--mass", type=float, required=True, help="body mass, kg")
+    p.add_argument("--sex", choices=("male", "female"), required=True)
+    p.add_argument("--speed", type=float, required=True, help="average walking speed, m/s")
+    p.add_argument("--track", help="'winter' (Winter 2009 Table A.1) or a CSV of one stride from heel strike with "
+                   "columns percent,hip_flexion_deg,knee_flexion_deg,ankle_dorsiflexion_deg[,trunk_deg] "
+                   "(needs --stride-time); without --track: the predictive, minimum-effort gait")
+    p.add_argument("--stride-time", type=float, help="target stride time, s (tracking; default scaled from Winter)")
+    p.add_argument("--nodes", type=int, default=40, help="collocation nodes per half stride (default 40)")
+    p.add_argument("--strides", type=int, default=2, help="strides written to the trajectory (default 2)")
+    p.add_argument("-o", "--output", required=True, help="output folder (created or replaced)")
+    return p
+
+
+def _reference(track: str, stride_time):
+    from gaitdyn.optimal.tracking import default_winter_path, read_reference_csv, winter_reference
+
+    if track.lower() == "winter":
+        path = default_winter_path()
+        if not path.is_file():
+            raise ModelError(f"Winter's Table A.1 is not at {path}: set GAITDYN_WINTER to its path")
+        return winter_reference(path)
+    if stride_time is None:
+        raise ModelError(f"--track {track}: a CSV reference has no timing; give --stride-time")
+    return read_reference_csv(track, stride_time)
+
+
+def run(args) -> int:
+    from gaitdyn.anthropometry import segment_parameters
+    from gaitdyn.io import output_dir
+    from gaitdyn.optimal.figures import gait_figures
+    from gaitdyn.optimal.outputs import write_solution
+
+    if args.strides < 1 or args.nodes < 10:
+        raise ModelError(f"--strides must be >= 1 and --nodes >= 10, got {args.strides}, {args.nodes}")
+    params = segment_parameters(args.height, args.mass, args.sex)
+    out = Path(args.output)
+    if out.exists() and not out.is_dir():
+        raise ModelError(f"-o {out} is a file, not a folder")
+    if args.track:
+        from gaitdyn.optimal.tracking import solve_tracking
+
+        reference = _reference(args.track, args.stride_time)
+        sol = solve_tracking(params, args.speed, reference=reference, stride_time=args.stride_time,
+                             n_nodes=args.nodes, verbose=True)
+    else:
+        from gaitdyn.optimal.predictive import solve_predictive
+
+        reference = None
+        sol = solve_predictive(params, args.speed, n_nodes=args.nodes, verbose=True)
+    figs = gait_figures(sol, reference)
+    with output_dir(out) as tmp:
+        paths = write_solution(sol, tmp, n_strides=args.strides, figures=figs)
+    st = sol.stats
+    print(f"{sol.kind} gait: {st['status']} in {st['iterations']} iterations, {st['solve_time_s']:.1f} s; "
+          f"stride {sol.stride_length:.3f} m in {sol.stride_time:.3f} s; stance {figs['stance_percent']:.1f} %")
+    print(f"wrote {', '.join(sorted(p.name for p in paths))} to {out}")
+    return 0

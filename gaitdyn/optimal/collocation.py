@@ -1,0 +1,206 @@
+"""Direct collocation of a symmetric half stride of a planar walker with smooth contact (IPOPT).
+
+The problem
+    One half stride, from a right heel strike's neighbourhood to the corresponding left one, on
+    ``N`` nodes over a free duration ``T`` (bounded). The variables at each node are the minimal
+    world coordinates ``s``, their rates ``sd`` and accelerations ``sdd`` (see
+    :mod:`gaitdyn.optimal.casadi_dynamics`). Trapezoidal collocation links them (``s' = sd``,
+    ``sd' = sdd``), and the dynamics are *implicit*: at every node the inverse-dynamics residual
+    of the root, ``ID(s, sd, sdd) - J^T F_contact`` in its three root coordinates, must vanish
+    (no residual force or moment: every load comes from the ground), and the joint torques are the
+    remaining entries of the same expression (Puchaud et al. 2023 found this faster and more robust
+    than explicit forward dynamics). Left-right symmetry closes the half stride: the last node is
+    the first one with the legs swapped and the pelvis advanced by ``speed * T`` (positions, rates
+    and accelerations, so the torques are continuous across the boundary). Joint angles stay
+    within the model's limits (Pinocchio's ``lowerPositionLimit`` / ``upperPositionLimit``).
+
+The solver is IPOPT with MUMPS through :class:`casadi.Opti`, the whole graph expanded to SX.
+
+Examples
+--------
+>>> from gaitdyn.anthropometry import segment_parameters
+>>> from gaitdyn.models import body7, load
+>>> p = HalfStride(load(body7(segment_parameters(1.80, 72.6, "male"))).model, n_nodes=11)
+>>> p.mirror.shape, p.ns
+((9, 9), 9)
+"""
+
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+
+from gaitdyn.errors import ConvergenceError, ModelError
+from gaitdyn.optimal.casadi_dynamics import PlanarTree
+from gaitdyn.optimal.contact import ContactModel, contact_frames
+
+
+def _swap_side(name: str) -> str:
+    for a, b in (("_r", "_l"), ("_l", "_r")):
+        if name.endswith(a):
+            return name[: -len(a)] + b
+    raise ModelError(f"joint {name!r} has no _r/_l side suffix: the walker must be left-right symmetric")
+
+
+class HalfStride:
+    """The collocation problem's structure: node functions, mirror map and joint bounds.
+
+    Parameters
+    ----------
+    model : pinocchio.Model
+        ``body7`` (its frames ``heel_s`` and ``mth_s`` carry the contact points).
+    contact : ContactModel, optional
+        Default: :meth:`ContactModel.for_body_weight` of the model's weight.
+    n_nodes : int
+        Collocation nodes of the half stride, both ends included.
+
+    Attributes
+    ----------
+    node : casadi.Function
+        ``(s, sd, sdd) -> (root_residual (3), tau (n_joints), forces (2 * points), points (2 * points))``:
+        N, N m, N (Fx, Fy per contact frame) and m (x, y per contact frame).
+    mirror : numpy.ndarray, shape (ns, ns)
+        Permutation that swaps the left and right joints of ``s``.
+    """
+
+    def __init__(self, model, contact: ContactModel | None = None, *, n_nodes: int = 40):
+        if n_nodes < 5:
+            raise ModelError(f"n_nodes must be at least 5, got {n_nodes}")
+        self.model = model
+        self.tree = PlanarTree(model)
+        self.ns = self.tree.ns
+        self.n_nodes = n_nodes
+        self.mass = float(sum(model.inertias[j].mass for j in range(1, model.njoints)))
+        self.weight = self.mass * float(np.linalg.norm(self.tree.gravity))
+        self.contact = contact or ContactModel.for_body_weight(self.weight)
+        self.frames = contact_frames()
+        names = self.tree.joint_names
+        self.mirror = np.eye(self.ns)
+        perm = [0, 1, 2] + [3 + names.index(_swap_side(n)) for n in names]
+        self.mirror = self.mirror[perm]
+        self.lower = np.array(model.lowerPositionLimit[4:])
+        self.upper = np.array(model.upperPositionLimit[4:])
+        self.node = self._node_function()
+
+    def _node_function(self) -> ca.Function:
+        s, sd, sdd = ca.SX.sym("s", self.ns), ca.SX.sym("sd", self.ns), ca.SX.sym("sdd", self.ns)
+        gen = ca.SX.zeros(self.ns)
+        forces, points = [], []
+        for frame in self.frames:
+            p = self.tree.point(frame)(s)
+            jac = ca.jacobian(p, s)
+            fx, fy = self.contact.force(p, jac @ sd)
+            f = ca.vertcat(fx, fy)
+            gen += jac.T @ f
+            forces.append(f)
+            points.append(p)
+        tau = self.tree.inverse_dynamics(s, sd, sdd) - gen
+        return ca.Function("node", [s, sd, sdd], [tau[:3], tau[3:], ca.vertcat(*forces), ca.vertcat(*points)],
+                           ["s", "sd", "sdd"], ["residual", "tau", "forces", "points"])
+
+    def evaluate(self, s, sd, sdd):
+        """The node function on arrays of nodes (rows), as numpy arrays with nodes on the first axis."""
+        out = self.node.map(len(s))(np.asarray(s).T, np.asarray(sd).T, np.asarray(sdd).T)
+        return tuple(np.asarray(o).T for o in out)
+
+
+class Collocation:
+    """An :class:`casadi.Opti` problem over one half stride of :class:`HalfStride` (see module doc).
+
+    Parameters
+    ----------
+    problem : HalfStride
+    speed : float
+        Average forward speed, m/s (pelvis advance over the half stride divided by ``T``).
+    duration_bounds : (float, float)
+        Bounds of the half-stride duration ``T``, s.
+
+    Attributes
+    ----------
+    S, SD, SDD : casadi.MX, shape (ns, N)
+        Decision variables; ``T`` the duration; ``residual``, ``tau``, ``forces``, ``points`` the
+        node function's outputs at every node (columns).
+    """
+
+    def __init__(self, problem: HalfStride, speed: float, duration_bounds: tuple[float, float]):
+        if not (np.isfinite(speed) and 0.2 <= speed <= 3.0):
+            raise ModelError(f"walking speed must be 0.2-3.0 m/s, got {speed!r}")
+        self.problem = problem
+        self.speed = float(speed)
+        ns, n = problem.ns, problem.n_nodes
+        opti = ca.Opti()
+        self.opti = opti
+        self.S, self.SD, self.SDD = opti.variable(ns, n), opti.variable(ns, n), opti.variable(ns, n)
+        self.T = opti.variable()
+        self.h = self.T / (n - 1)
+        out = problem.node.map(n)(self.S, self.SD, self.SDD)
+        self.residual, self.tau, self.forces, self.points = out
+        S, SD, SDD, h = self.S, self.SD, self.SDD, self.h
+        # the last node is the first one mirrored: its residual and bounds would repeat node 0's
+        # constraints (linearly dependent, which IPOPT's step computation cannot take)
+        opti.subject_to(ca.vec(self.residual[:, :-1]) / problem.weight == 0)
+        opti.subject_to(ca.vec(S[:, 1:] - S[:, :-1] - h / 2 * (SD[:, 1:] + SD[:, :-1])) == 0)
+        opti.subject_to(ca.vec(SD[:, 1:] - SD[:, :-1] - h / 2 * (SDD[:, 1:] + SDD[:, :-1])) == 0)
+        advance = ca.DM.zeros(ns)
+        advance[0] = 1.0
+        M = ca.DM(problem.mirror)
+        opti.subject_to(S[:, -1] - M @ S[:, 0] - advance * self.speed * self.T == 0)
+        opti.subject_to(SD[:, -1] - M @ SD[:, 0] == 0)
+        opti.subject_to(SDD[:, -1] - M @ SDD[:, 0] == 0)
+        opti.subject_to(S[0, 0] == 0)
+        lo, hi = ca.DM(problem.lower), ca.DM(problem.upper)
+        opti.subject_to(opti.bounded(ca.repmat(lo, 1, n - 1), S[3:, :-1], ca.repmat(hi, 1, n - 1)))
+        opti.subject_to(opti.bounded(duration_bounds[0], self.T, duration_bounds[1]))
+
+    def time_mean(self, values):
+        """Trapezoidal time average over the half stride of the column sums of a (rows, N) expression."""
+        n = self.problem.n_nodes
+        w = np.full(n, 1.0 / (n - 1))
+        w[[0, -1]] *= 0.5
+        return ca.sum1(values) @ ca.DM(w)
+
+    def force_rate(self):
+        """Mean squared rate of the contact forces, in units of (20 body weights per second)^2.
+
+        The regulariser that keeps the stiff contact from chattering from node to node (the
+        trapezoidal rule damps no node-to-node oscillation); 20 BW/s is a heel strike's loading rate.
+        """
+        d = (self.forces[:, 1:] - self.forces[:, :-1]) / self.h / (20.0 * self.problem.weight)
+        return ca.sum1(ca.sum2(d**2)) / (self.problem.n_nodes - 1)
+
+    def set_guess(self, s, sd, sdd, duration):
+        """Initial guess: arrays of shape (N, ns) and the duration (s)."""
+        self.opti.set_initial(self.S, np.asarray(s).T)
+        self.opti.set_initial(self.SD, np.asarray(sd).T)
+        self.opti.set_initial(self.SDD, np.asarray(sdd).T)
+        self.opti.set_initial(self.T, duration)
+
+    def solve(self, objective, *, verbose: bool = False, max_iter: int = 1000):
+        """Minimise ``objective`` with IPOPT (MUMPS); returns (values dict, stats dict).
+
+        Raises
+        ------
+        ConvergenceError
+            When IPOPT stops without an optimal (or acceptable) point.
+        """
+        opti = self.opti
+        opti.minimize(objective)
+        opts = {"expand": True, "print_time": verbose,
+                "ipopt": {"print_level": 5 if verbose else 0, "sb": "yes", "max_iter": max_iter, "tol": 1e-8,
+                          "constr_viol_tol": 1e-10, "linear_solver": "mumps", "mu_strategy": "adaptive",
+                          "nlp_scaling_method": "gradient-based"}}
+        opti.solver("ipopt", opts)
+        t0 = time.perf_counter()
+        try:
+            sol = opti.solve()
+        except RuntimeError as exc:
+            stats = opti.stats()
+            raise ConvergenceError(f"IPOPT did not converge: {stats.get('return_status', exc)} after "
+                                   f"{stats.get('iter_count', '?')} iterations") from exc
+        wall = time.perf_counter() - t0
+        stats = sol.stats()
+        values = {k: np.asarray(sol.value(getattr(self, k))) for k in ("S", "SD", "SDD", "T")}
+        return values, {"iterations": int(stats["iter_count"]), "solve_time_s": wall,
+                        "status": stats["return_status"], "objective": float(sol.value(objective))}

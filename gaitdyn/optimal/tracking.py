@@ -1,0 +1,301 @@
+"""Tracking gait: follow the joint angles of Winter's stride at a requested speed, small effort.
+
+The reference is the one stride of Winter (2009) Table A.1 (right heel strike at frame 28 to the
+next at frame 97, toe-off at frame 70): hip, knee and ankle angles and the trunk (HAT) angle of
+the right side from the markers (6 Hz low-pass, as in Winter's own processing), as functions of
+the percentage of the stride. Only that stride is tracked, so other normative sets remain an
+independent check. The angles are tracked against the *phase* of the half stride, so the
+reference is time-scaled to whatever stride time the solution picks; the duration is bounded to
+±20 % of a target stride time, by default Winter's scaled to the subject and speed by dynamic
+similarity (stride frequency ∝ sqrt(speed), times ∝ sqrt(leg length)).
+
+The cost is ``mean_t sum_j ((q_j - ref_j) / 0.1 rad)^2`` over the six joints, the trunk angle at a
+tenth of that weight, plus a small effort ``mean_t sum_j (tau_j / (m g * 1 m))^2`` and a tiny
+acceleration regulariser.
+
+Examples
+--------
+>>> from gaitdyn.anthropometry import segment_parameters
+>>> sol = solve_tracking(segment_parameters(1.80, 72.6, "male"), 1.3)  # doctest: +SKIP
+>>> sol.stats["status"]                                                 # doctest: +SKIP
+'Solve_Succeeded'
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from gaitdyn.errors import FileFormatError, ModelError
+from gaitdyn.mocap.filters import butter
+from gaitdyn.mocap.kinematics import joint_angles, segment_angles, segment_lengths
+from gaitdyn.mocap.markersets import landmarks
+from gaitdyn.mocap.winter import read_winter_table
+from gaitdyn.optimal.collocation import Collocation, HalfStride
+from gaitdyn.optimal.solution import Samples, WalkingSolution
+
+#: Winter (2009) Table A.1 events, 1-based frames: right heel strike, right toe-off, next heel strike.
+WINTER_EVENTS = (28, 70, 97)
+
+JOINTS = ("hip", "knee", "ankle")
+
+
+@dataclass(frozen=True)
+class GaitReference:
+    """Joint angles over one stride of the right leg, from right heel strike.
+
+    Attributes
+    ----------
+    percent : numpy.ndarray, shape (M,)
+        0 to 100 % of the stride.
+    angles : dict of str to numpy.ndarray, shape (M,)
+        ``hip``, ``knee``, ``ankle`` in Pinocchio's convention (rad: hip flexion, knee extension,
+        ankle dorsiflexion positive) and ``hat``, the trunk's absolute angle (rad, CCW).
+    stride_time : float
+        s.
+    speed : float
+        m/s.
+    leg_length : float
+        Hip to ankle, m (thigh + shank).
+    stance : float
+        Stance fraction of the stride.
+    """
+
+    percent: np.ndarray
+    angles: dict
+    stride_time: float
+    speed: float
+    leg_length: float
+    stance: float
+
+    def at(self, phase) -> dict:
+        """Angles (rad) at stride phases in [0, 1) (periodic cubic spline)."""
+        x = self.percent / 100.0
+        out = {}
+        for name, y in self.angles.items():
+            y = y.copy()
+            y[-1] = y[0] = 0.5 * (y[0] + y[-1])
+            out[name] = CubicSpline(x, y, bc_type="periodic")(np.mod(phase, 1.0))
+        return out
+
+    def derivative(self, phase, order: int) -> dict:
+        """d^order angle / d(phase)^order (rad per stride^order) at stride phases."""
+        x = self.percent / 100.0
+        out = {}
+        for name, y in self.angles.items():
+            y = y.copy()
+            y[-1] = y[0] = 0.5 * (y[0] + y[-1])
+            out[name] = CubicSpline(x, y, bc_type="periodic")(np.mod(phase, 1.0), order)
+        return out
+
+
+def winter_reference(path: str | os.PathLike) -> GaitReference:
+    """The stride of Winter (2009) Table A.1 as a :class:`GaitReference` (see the module docstring).
+
+    The ankle angle is measured from the heel -> toe marker line, offset by that line's mean
+    inclination over 20-40 % of the stride (foot flat), so that 0 is the model's neutral (sole at
+    right angles to the shank).
+    """
+    trial = read_winter_table(Path(path))
+    hs, to, hs2 = (e - 1 for e in WINTER_EVENTS)
+    if len(trial.time) <= hs2:
+        raise FileFormatError(f"{path}: {len(trial.time)} frames, Winter's stride needs {hs2 + 1}")
+    rate = trial.point_rate
+    mk = {k: butter(v, rate, cutoff=6.0) for k, v in trial.markers.items()}
+    lm = landmarks(mk)
+    seg = segment_angles(lm)
+    stride = slice(hs, hs2 + 1)
+    pct = np.linspace(0.0, 100.0, hs2 - hs + 1)
+    flat = (pct >= 20) & (pct <= 40)
+    offset = float(np.mean(seg["foot"][stride][flat]))
+    j = joint_angles(seg, ankle_offset=offset)
+    hat = seg["trunk"][stride].copy()
+    hat[-1] = hat[0] = 0.5 * (hat[0] + hat[-1])
+    spline = CubicSpline(pct / 100.0, hat, bc_type="periodic")
+    hat_sym = 0.5 * (hat + spline(np.mod(pct / 100.0 + 0.5, 1.0)))  # a symmetric gait's trunk: half-periodic
+    angles = {"hip": j["hip_flexion"][stride], "knee": -j["knee_flexion"][stride],
+              "ankle": j["ankle_dorsiflexion"][stride], "hat": hat_sym}
+    lengths = segment_lengths(lm)
+    hip_x = mk["RIGHT HIP"][:, 0]
+    duration = float(trial.time[hs2] - trial.time[hs])
+    return GaitReference(pct, angles, duration, float((hip_x[hs2] - hip_x[hs]) / duration),
+                         float(np.median(lengths["thigh"] + lengths["shank"])), (to - hs) / (hs2 - hs))
+
+
+def target_stride_time(reference: GaitReference, leg_length: float, speed: float) -> float:
+    """Stride time (s) of the reference scaled to another leg length (m) and speed (m/s).
+
+    Dynamic similarity: times scale with ``sqrt(leg length)``; at a given leg length, stride
+    frequency grows as ``sqrt(speed)`` (stride length as ``sqrt(speed)`` too).
+
+    Examples
+    --------
+    >>> ref = GaitReference(np.array([0.0, 100.0]), {}, 1.0, 1.4, 0.8, 0.6)
+    >>> round(target_stride_time(ref, 0.8, 1.4 / 4), 3)
+    2.0
+    """
+    return reference.stride_time * np.sqrt(leg_length / reference.leg_length) * np.sqrt(reference.speed / speed)
+
+
+def pelvis_height(problem: HalfStride, s: np.ndarray, clearance: float = -0.003) -> np.ndarray:
+    """Pelvis heights that put the lowest contact point of each node at ``clearance`` (m)."""
+    s0 = s.copy()
+    s0[:, 1] = 0.0
+    _, _, _, points = problem.evaluate(s0, np.zeros_like(s0), np.zeros_like(s0))
+    lowest = points[:, 1::2].min(axis=1)
+    return clearance - lowest
+
+
+def reference_guess(problem: HalfStride, reference: GaitReference, speed: float, duration: float):
+    """Initial guess from the reference angles: ``(s, sd, sdd)`` of shape (N, ns) on the nodes."""
+    n, tree = problem.n_nodes, problem.tree
+    phase = np.linspace(0.0, 0.5, n)
+    stride = 2.0 * duration
+    s, sd, sdd = (np.zeros((n, problem.ns)) for _ in range(3))
+    for side, shift in (("r", 0.0), ("l", 0.5)):
+        a = reference.at(phase + shift)
+        d1, d2 = reference.derivative(phase + shift, 1), reference.derivative(phase + shift, 2)
+        for joint in JOINTS:
+            k = tree.segment_index(f"{joint}_{side}")
+            s[:, k], sd[:, k], sdd[:, k] = a[joint], d1[joint] / stride, d2[joint] / stride**2
+    hat = reference.at(phase)["hat"]
+    s[:, 2] = hat
+    sd[:, 2] = reference.derivative(phase, 1)["hat"] / stride
+    sdd[:, 2] = reference.derivative(phase, 2)["hat"] / stride**2
+    t = phase * stride
+    s[:, 0] = speed * t
+    sd[:, 0] = speed
+    s[:, 1] = pelvis_height(problem, s)
+    sd[:, 1] = np.gradient(s[:, 1], t)
+    sdd[:, 1] = np.gradient(sd[:, 1], t)
+    return s, sd, sdd
+
+
+def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolution:
+    """A :class:`WalkingSolution` from a solved :class:`Collocation`'s values and stats."""
+    problem = col.problem
+    S, SD, SDD = (np.asarray(values[k]).T for k in ("S", "SD", "SDD"))
+    T = float(values["T"])
+    residual, tau, forces, points = problem.evaluate(S, SD, SDD)
+    npts = len(problem.frames)
+    nodes = Samples(np.linspace(0.0, T, problem.n_nodes), S, SD, SDD, tau, residual,
+                    forces.reshape(-1, npts, 2), points.reshape(-1, npts, 2), problem.frames)
+    return WalkingSolution(kind, urdf, col.speed, nodes, stats, problem)
+
+
+def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.PathLike | None = None,
+                   stride_time: float | None = None, n_nodes: int = 40, effort: float = 1.0, smoothness: float = 0.3,
+                   problem: HalfStride | None = None, verbose: bool = False) -> WalkingSolution:
+    """Solve the tracking gait of a ``body7`` subject (see the module docstring).
+
+    Parameters
+    ----------
+    params : SubjectParameters
+        From :func:`gaitdyn.anthropometry.segment_parameters`.
+    speed : float
+        m/s.
+    reference : GaitReference or path, optional
+        Default: Winter's Table A.1 at ``../shared/data/winter/WinterTableA1.txt`` of the project
+        (or ``$GAITDYN_WINTER``); a path is read with :func:`winter_reference`.
+    stride_time : float, optional
+        Target stride time, s (the solution stays within ±20 %); default :func:`target_stride_time`.
+    n_nodes : int
+        Collocation nodes of the half stride.
+    effort : float
+        Weight of the effort term.
+    problem : HalfStride, optional
+        A prebuilt problem of the same model (reuses its compiled node function).
+    verbose : bool
+        Print IPOPT's iterations (one line each).
+
+    Returns
+    -------
+    WalkingSolution
+    """
+    from gaitdyn.models import body7, load
+
+    urdf = body7(params)
+    if problem is None:
+        problem = HalfStride(load(urdf).model, n_nodes=n_nodes)
+    if not isinstance(reference, GaitReference):
+        reference = winter_reference(reference if reference is not None else default_winter_path())
+    leg = params.segments["thigh"].length + params.segments["shank"].length
+    target = stride_time if stride_time is not None else target_stride_time(reference, leg, speed)
+    if not (np.isfinite(target) and 0.6 <= target <= 2.0):
+        raise ModelError(f"stride time must be 0.6-2.0 s, got {target!r}")
+    half = target / 2.0
+    col = Collocation(problem, speed, (0.8 * half, 1.2 * half))
+    n = problem.n_nodes
+    phase = np.linspace(0.0, 0.5, n)
+    rows, refs, weights = [], [], []
+    for side, shift in (("r", 0.0), ("l", 0.5)):
+        a = reference.at(phase + shift)
+        for joint in JOINTS:
+            rows.append(problem.tree.segment_index(f"{joint}_{side}"))
+            refs.append(a[joint])
+            weights.append(1.0)
+    rows.append(2)
+    refs.append(reference.at(phase)["hat"])
+    weights.append(0.1)
+    ref = ca.DM(np.array(refs))
+    w = ca.DM(np.sqrt(weights))
+    err = (col.S[rows, :] - ref) / 0.1
+    track = col.time_mean((err * ca.repmat(w, 1, n)) ** 2)
+    work = col.time_mean((col.tau / problem.weight) ** 2)
+    guess = reference_guess(problem, reference, speed, half)
+    # the pelvis height that the reference angles imply with a foot on the ground: without it the
+    # angles alone are tracked as well by hopping
+    height = col.time_mean(((col.S[1, :] - ca.DM(guess[0][:, 1]).T) / 0.02) ** 2)
+    col.set_guess(*guess, half)
+    objective = track + height + effort * work + smoothness * col.force_rate()
+    values, stats = col.solve(objective, verbose=verbose)
+    return make_solution("tracking", urdf, col, values, stats)
+
+
+def default_winter_path() -> Path:
+    """Winter's Table A.1: ``$GAITDYN_WINTER``, else ``../shared/data/winter/WinterTableA1.txt``."""
+    env = os.environ.get("GAITDYN_WINTER")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parents[2].parent / "shared" / "data" / "winter" / "WinterTableA1.txt"
+
+
+def read_reference_csv(path: str | os.PathLike, stride_time: float, *, speed: float = float("nan"),
+                       leg_length: float = float("nan")) -> GaitReference:
+    """A tracking reference from a CSV of one stride from heel strike.
+
+    Columns (header line required): ``percent``, ``hip_flexion_deg``, ``knee_flexion_deg``,
+    ``ankle_dorsiflexion_deg`` and optionally ``trunk_deg`` (the trunk's absolute angle, CCW
+    about +Z: backward lean positive; 0 when absent). Clinical signs; ``percent`` from 0 to 100.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "ref.csv"
+    >>> _ = p.write_text("percent,hip_flexion_deg,knee_flexion_deg,ankle_dorsiflexion_deg\\n0,20,5,0\\n"
+    ...                  "50,-10,10,10\\n100,20,5,0\\n")
+    >>> round(float(read_reference_csv(p, 1.1).angles["knee"][1]), 4)
+    -0.1745
+    """
+    path = Path(path)
+    try:
+        table = np.genfromtxt(path, delimiter=",", names=True)
+        pct = np.asarray(table["percent"], float)
+        angles = {"hip": np.deg2rad(table["hip_flexion_deg"]), "knee": -np.deg2rad(table["knee_flexion_deg"]),
+                  "ankle": np.deg2rad(table["ankle_dorsiflexion_deg"])}
+        names = table.dtype.names
+    except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
+        raise FileFormatError(f"{path}: not a reference CSV with percent, hip_flexion_deg, knee_flexion_deg, "
+                              f"ankle_dorsiflexion_deg columns ({exc})") from exc
+    angles["hat"] = np.deg2rad(table["trunk_deg"]) if "trunk_deg" in names else np.zeros_like(pct)
+    if pct.ndim != 1 or pct.size < 4 or abs(pct[0]) > 1e-9 or abs(pct[-1] - 100.0) > 1e-9 or np.any(np.diff(pct) <= 0):
+        raise FileFormatError(f"{path}: percent must rise from 0 to 100 over at least 4 rows")
+    if not all(np.isfinite(a).all() for a in angles.values()):
+        raise FileFormatError(f"{path}: angles must be finite numbers")
+    return GaitReference(pct, {k: np.asarray(v, float) for k, v in angles.items()}, float(stride_time), speed,
+                         leg_length, float("nan"))

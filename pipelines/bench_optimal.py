@@ -1,0 +1,54 @@
+"""Benchmark of gaitdyn.optimal: the tracking gait (Winter's stride) at 1.3 m/s and the predictive
+(minimum-effort) gait at 1.0, 1.3 and 1.6 m/s of a 1.80 m, 72.6 kg male, with IPOPT's iteration
+counts, wall and CPU times, and the main figures of each solution.
+
+Run: ``.venv/bin/python pipelines/bench_optimal.py [--skip-predictive]``. Goals on a 2-core machine:
+tracking < 30 s, predictive < 2 min. Anchors: a torque-driven 5-link walker with a pinned stance foot
+solves in CasADi in < 5 s (tomvanwouwe1992/2D-gait-simulations); opty's torque-driven gait2d
+example and OpenSim Moco's 2-D walking example take minutes.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from gaitdyn.anthropometry import segment_parameters
+from gaitdyn.models import body7, load
+from gaitdyn.optimal.collocation import HalfStride
+from gaitdyn.optimal.figures import gait_figures
+from gaitdyn.optimal.predictive import solve_predictive
+from gaitdyn.optimal.tracking import default_winter_path, solve_tracking, winter_reference
+
+
+def _line(name, sol, cpu, figs):
+    st = sol.stats
+    p1, p2 = figs["vgrf_peaks_bw"]
+    return (f"{name}: {st['status']}, {st['iterations']} iterations, {st['solve_time_s']:.1f} s wall "
+            f"({cpu:.1f} s CPU); stride {sol.stride_length:.3f} m / {sol.stride_time:.3f} s, stance "
+            f"{figs['stance_percent']:.1f} %, vGRF peaks {p1:.2f}/{p2:.2f} BW, "
+            f"swing knee {figs['swing_knee_flexion_deg']:.0f} deg")
+
+
+def main() -> None:
+    params = segment_parameters(1.80, 72.6, "male")
+    t0 = time.perf_counter()
+    problem = HalfStride(load(body7(params)).model, n_nodes=40)
+    print(f"problem built (CasADi node function, 40 nodes): {time.perf_counter() - t0:.2f} s")
+    reference = winter_reference(default_winter_path())
+    c0 = time.process_time()
+    sol = solve_tracking(params, 1.3, reference=reference, problem=problem)
+    figs = gait_figures(sol, reference)
+    print(_line("tracking 1.3 m/s", sol, time.process_time() - c0, figs)
+          + f"; RMS hip/knee/ankle {figs['rms_deg']['hip']:.1f}/{figs['rms_deg']['knee']:.1f}/"
+          f"{figs['rms_deg']['ankle']:.1f} deg")
+    if "--skip-predictive" in sys.argv:
+        return
+    for speed in (1.0, 1.3, 1.6):
+        c0 = time.process_time()
+        sol = solve_predictive(params, speed, problem=problem)
+        print(_line(f"predictive {speed} m/s", sol, time.process_time() - c0, gait_figures(sol)))
+
+
+if __name__ == "__main__":
+    main()

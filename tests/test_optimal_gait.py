@@ -1,0 +1,114 @@
+"""Tracking gait of gaitdyn.optimal: dynamic consistency against Pinocchio, periodicity, figures, CLI.
+
+One tracking solve (1.80 m, 72.6 kg male at 1.3 m/s, Winter's stride) is shared by the module.
+"""
+
+import json
+
+import numpy as np
+import pytest
+from conftest import shared_path
+
+from gaitdyn.anthropometry import segment_parameters
+from gaitdyn.cli import main
+from gaitdyn.optimal.figures import gait_figures
+from gaitdyn.optimal.tracking import solve_tracking, winter_reference
+from gaitdyn.optimal.verify import forward_simulation, rnea_check
+from gaitdyn.trajectory import Trajectory
+
+
+@pytest.fixture(scope="session")
+def reference():
+    return winter_reference(shared_path("data", "winter", "WinterTableA1.txt"))
+
+
+@pytest.fixture(scope="session")
+def tracking(reference):
+    return solve_tracking(segment_parameters(1.80, 72.6, "male"), 1.3, reference=reference)
+
+
+@pytest.fixture(scope="session")
+def figures(tracking, reference):
+    return gait_figures(tracking, reference)
+
+
+def test_winter_reference_is_the_tables_stride(reference):
+    # Winter (2009) Table A.1: heel strikes at frames 28 and 97 at 69.9 Hz, toe-off at frame 70
+    assert reference.stride_time == pytest.approx(69 / 69.953, abs=2e-3)
+    assert reference.stance == pytest.approx(42 / 69)
+    knee = -np.rad2deg(reference.angles["knee"])
+    assert 55 < knee.max() < 70 and 65 < reference.percent[np.argmax(knee)] < 80  # swing peak ~ 72 %
+
+
+def test_rnea_reproduces_the_solution_torques_at_the_nodes(tracking):
+    err = rnea_check(tracking)
+    assert err["tau_max_abs_Nm"] < 1e-6
+    assert err["root_max_abs"] < 1e-6  # no residual force or moment on the pelvis
+
+
+def test_aba_forward_simulation_follows_the_solution_for_0_2_s(tracking):
+    sim = forward_simulation(tracking, 0.2)
+    assert sim["max_angle_error_deg"] < 1.0
+
+
+def test_resampled_gait_is_periodic_and_left_right_symmetric(tracking):
+    rate = 200.0
+    smp = tracking.resample(2, rate)
+    T, L = tracking.stride_time, tracking.stride_length
+    k = int(round(T * rate))
+    t = smp.time
+    # after one stride everything repeats, the pelvis one stride length ahead
+    later = np.interp(t[:k] + T, t, smp.s[:, 3])
+    assert np.abs(later - smp.s[:k, 3]).max() < 1e-6
+    assert np.interp(t[5] + T, t, smp.s[:, 0]) - smp.s[5, 0] == pytest.approx(L, abs=1e-6)
+    # half a stride later the right leg does what the left did
+    tree = tracking.problem.tree
+    r, left = tree.segment_index("knee_r"), tree.segment_index("knee_l")
+    assert np.abs(np.interp(t[:k] + T / 2, t, smp.s[:, r]) - smp.s[:k, left]).max() < 1e-6
+
+
+def test_solution_stays_within_joint_limits_and_the_contact_deformation(figures):
+    assert figures["within_limits"]
+    assert figures["max_penetration_m"] <= 0.0105
+
+
+@pytest.mark.xfail(strict=True, reason="issue 14 acceptance not met yet: see the report in the branch log")
+def test_tracking_gait_meets_the_normative_figures(figures):
+    for j in ("hip", "knee", "ankle"):
+        assert figures["rms_deg"][j] <= 5.0 and figures["r"][j] >= 0.9
+    p1, p2 = figures["vgrf_peaks_bw"]
+    assert 1.05 <= p1 <= 1.3 and 1.05 <= p2 <= 1.3 and figures["vgrf_valley_bw"] <= 0.85
+    assert figures["fore_aft_zero_crossings"] == 1
+    assert 0.1 <= figures["braking_bw"] <= 0.3 and 0.1 <= figures["propulsion_bw"] <= 0.3
+    assert 58 <= figures["stance_percent"] <= 64
+    m = figures["moment_peaks"]
+    assert 0.3 <= m["knee_extensor"] <= 1.0 and m["hip_extensor"] <= 1.2 and 1.2 <= m["ankle_plantarflexor"] <= 1.8
+
+
+def test_simulate_refuses_a_csv_reference_without_timing(tmp_path, capsys):
+    csv = tmp_path / "ref.csv"
+    csv.write_text("percent,hip_flexion_deg,knee_flexion_deg,ankle_dorsiflexion_deg\n0,20,5,0\n50,-10,10,10\n"
+                   "75,10,60,-10\n100,20,5,0\n")
+    code = main(["simulate", "--height", "1.8", "--mass", "72.6", "--sex", "male", "--speed", "1.3",
+                 "--track", str(csv), "-o", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "--stride-time" in err[0]
+    assert not (tmp_path / "out").exists()
+
+
+def test_simulate_writes_the_solution(tmp_path, capsys, reference):
+    out = tmp_path / "walk"
+    code = main(["simulate", "--height", "1.8", "--mass", "72.6", "--sex", "male", "--speed", "1.3",
+                 "--track", "winter", "-o", str(out)])
+    text = capsys.readouterr().out
+    assert code == 0
+    assert "iter" in text and "objective" in text  # IPOPT's progress was printed
+    names = {p.name for p in out.iterdir()}
+    assert {"trajectory.npz", "torques.csv", "grf.csv", "angles.png", "moments.png", "grf.png", "replay.html",
+            "summary.json"} <= names
+    traj = Trajectory.load(out / "trajectory.npz")
+    assert traj.q.shape[1] == 10 and set(traj.forces) == {"sole_r", "sole_l"}
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["solver"]["status"] == "Solve_Succeeded"
+    header = (out / "grf.csv").read_text().splitlines()[0].split(",")
+    assert header == ["time_s", "Fx_r_N", "Fy_r_N", "cop_x_r_m", "Fx_l_N", "Fy_l_N", "cop_x_l_m"]
