@@ -59,8 +59,9 @@ class HalfStride:
     Attributes
     ----------
     node : casadi.Function
-        ``(s, sd, sdd) -> (root_residual (3), tau (n_joints), forces (2 * points), points (2 * points))``:
-        N, N m, N (Fx, Fy per contact frame) and m (x, y per contact frame).
+        ``(s, sd, sdd) -> (root_residual (3), tau (n_joints), forces (2 * points), points (2 * points),
+        slip)``: N, N m, N (Fx, Fy per contact frame), m (x, y per contact frame) and
+        ``sum Fy xd^2`` (N m^2/s^2) of the contact points.
     mirror : numpy.ndarray, shape (ns, ns)
         Permutation that swaps the left and right joints of ``s``.
     """
@@ -87,23 +88,26 @@ class HalfStride:
     def _node_function(self) -> ca.Function:
         s, sd, sdd = ca.SX.sym("s", self.ns), ca.SX.sym("sd", self.ns), ca.SX.sym("sdd", self.ns)
         gen = ca.SX.zeros(self.ns)
-        forces, points = [], []
+        forces, points, slips = [], [], []
         for frame in self.frames:
             p = self.tree.point(frame)(s)
             jac = ca.jacobian(p, s)
-            fx, fy = self.contact.force(p, jac @ sd)
+            pd = jac @ sd
+            fx, fy = self.contact.force(p, pd)
             f = ca.vertcat(fx, fy)
             gen += jac.T @ f
             forces.append(f)
             points.append(p)
+            slips.append(fy * pd[0] ** 2)
         tau = self.tree.inverse_dynamics(s, sd, sdd) - gen
-        return ca.Function("node", [s, sd, sdd], [tau[:3], tau[3:], ca.vertcat(*forces), ca.vertcat(*points)],
-                           ["s", "sd", "sdd"], ["residual", "tau", "forces", "points"])
+        return ca.Function("node", [s, sd, sdd], [tau[:3], tau[3:], ca.vertcat(*forces), ca.vertcat(*points),
+                                                  ca.sum1(ca.vertcat(*slips))],
+                           ["s", "sd", "sdd"], ["residual", "tau", "forces", "points", "slip"])
 
     def evaluate(self, s, sd, sdd):
         """The node function on arrays of nodes (rows), as numpy arrays with nodes on the first axis."""
         out = self.node.map(len(s))(np.asarray(s).T, np.asarray(sd).T, np.asarray(sdd).T)
-        return tuple(np.asarray(o).T for o in out)
+        return tuple(np.asarray(o).T for o in out[:4])
 
 
 class Collocation:
@@ -136,7 +140,7 @@ class Collocation:
         self.T = opti.variable()
         self.h = self.T / (n - 1)
         out = problem.node.map(n)(self.S, self.SD, self.SDD)
-        self.residual, self.tau, self.forces, self.points = out
+        self.residual, self.tau, self.forces, self.points, self.slip = out
         S, SD, SDD, h = self.S, self.SD, self.SDD, self.h
         # the last node is the first one mirrored: its residual and bounds would repeat node 0's
         # constraints (linearly dependent, which IPOPT's step computation cannot take)
@@ -169,6 +173,14 @@ class Collocation:
         """
         d = (self.forces[:, 1:] - self.forces[:, :-1]) / self.h / (20.0 * self.problem.weight)
         return ca.sum1(ca.sum2(d**2)) / (self.problem.n_nodes - 1)
+
+    def slipping(self):
+        """Mean over time of ``sum_p Fy_p xd_p^2``, in units of body weight x (2 cm/s)^2.
+
+        The penalty on a loaded contact point's sliding: the smooth friction lets a foot creep
+        (at ``v_slip`` for ``|Fx| = 0.76 mu Fy``), which an optimiser would otherwise use.
+        """
+        return self.time_mean(self.slip / self.problem.weight / 0.02**2)
 
     def set_guess(self, s, sd, sdd, duration):
         """Initial guess: arrays of shape (N, ns) and the duration (s)."""

@@ -1,7 +1,7 @@
 """Biomechanical figures of a solved gait: angles against a reference, GRF shape, stance, moments.
 
-Everything is measured on the right leg over one stride from its heel strike (the first sample
-where its vertical force rises through ``threshold``), on the solution resampled at ``rate`` Hz.
+Everything is measured on the right leg over one stride from its heel strike (the start of its
+longest interval with a vertical force above ``threshold``), on the solution resampled at ``rate`` Hz.
 Clinical signs: hip and knee flexion, ankle dorsiflexion positive (deg); moments per body mass
 (N m/kg) with knee extensor ``+tau_knee``, hip extensor ``-tau_hip``, ankle plantarflexor
 ``-tau_ankle``; forces in body weights.
@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from gaitdyn.errors import ModelError
 from gaitdyn.optimal.solution import WalkingSolution
 
 
@@ -25,12 +26,14 @@ def _stride_from_strike(sol: WalkingSolution, rate: float, threshold: float):
     loads = smp.foot_loads()
     fy = loads.force["r"][:, 1]
     n_stride = int(round(sol.stride_time * rate))
-    on = np.flatnonzero((fy[1:] >= threshold) & (fy[:-1] < threshold)) + 1
-    if on.size == 0:
-        raise ValueError("the right foot never loads: no heel strike")
-    i0 = on[0]
+    loaded = np.concatenate([[False], fy >= threshold, [False]])
+    starts = np.flatnonzero(loaded[1:-1] & ~loaded[:-2])
+    ends = np.flatnonzero(loaded[1:-1] & ~loaded[2:]) + 1
+    if starts.size == 0:
+        raise ModelError("the right foot never loads: no heel strike")
+    i0 = int(starts[np.argmax(ends - starts)])  # heel strike: the start of the longest contact
     if i0 + n_stride > len(fy):
-        i0 = on[0] - n_stride if on[0] >= n_stride else 0
+        i0 -= n_stride
     return smp, loads, slice(i0, i0 + n_stride)
 
 

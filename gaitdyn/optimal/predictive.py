@@ -2,11 +2,12 @@
 
 The cost is ``mean_t sum_j (tau_j / (m g * 1 m))^2`` (squared joint torques) plus a torque-rate
 regulariser ``mean_t sum_j (tau_j' / (m g * 1 m / 0.1 s))^2`` and the contact-force-rate
-regulariser of :meth:`Collocation.force_rate`, under the same collocation, symmetry, contact and
+regulariser of :meth:`Collocation.force_rate` and the no-slip penalty of
+:meth:`Collocation.slipping`, under the same collocation, symmetry, contact and
 joint-limit constraints as the tracking problem. The initial guess is generic: sinusoidal hip
 angles of +-0.3 rad, a swing knee flexing to 0.6 rad, the ankle at 0, the HAT upright, the pelvis
-at the height that puts the lowest contact point on the ground, and a half stride of
-``0.55 s`` at every speed; the duration is free in 0.3-0.8 s.
+at the height that puts the lowest contact point on the ground and advancing so that the stance
+heel does not slide (which sets the guess's duration); the duration is free in 0.3-0.8 s.
 
 Examples
 --------
@@ -25,30 +26,30 @@ from gaitdyn.optimal.collocation import Collocation, HalfStride
 from gaitdyn.optimal.solution import WalkingSolution
 from gaitdyn.optimal.tracking import make_solution, pelvis_height
 
-#: Half-stride duration of the generic guess, s.
-GUESS_DURATION = 0.55
 
+def generic_guess(problem: HalfStride, speed: float):
+    """A generic walking-like guess ``(s, sd, sdd, duration)`` on the nodes (see the module docstring).
 
-def generic_guess(problem: HalfStride, speed: float, duration: float = GUESS_DURATION):
-    """A generic walking-like guess ``(s, sd, sdd)`` on the nodes (see the module docstring)."""
+    The right leg is the stance leg: the pelvis advances so that its heel does not slide, which
+    sets the guess's duration (the half-stride advance divided by ``speed``).
+    """
     n, tree = problem.n_nodes, problem.tree
-    t = np.linspace(0.0, duration, n)
-    w = np.pi / duration  # one stride is 2 * duration
-    s, sd, sdd = (np.zeros((n, problem.ns)) for _ in range(3))
+    phase = np.linspace(0.0, 1.0, n)  # of the half stride
+    s = np.zeros((n, problem.ns))
     for side, shift in (("r", 0.0), ("l", np.pi)):
-        ph = w * t + shift
-        hip, knee = tree.segment_index(f"hip_{side}"), tree.segment_index(f"knee_{side}")
-        s[:, hip], sd[:, hip], sdd[:, hip] = 0.3 * np.cos(ph), -0.3 * w * np.sin(ph), -0.3 * w**2 * np.cos(ph)
+        ph = np.pi * phase + shift
+        s[:, tree.segment_index(f"hip_{side}")] = 0.3 * np.cos(ph)
         # knee extension (negative in flexion): -0.3 (1 - cos) peaks at -0.6 rad late in the stride
-        k = ph + 0.4 * np.pi
-        s[:, knee] = -0.3 * (1 - np.cos(k))
-        sd[:, knee] = -0.3 * w * np.sin(k)
-        sdd[:, knee] = -0.3 * w**2 * np.cos(k)
-    s[:, 0], sd[:, 0] = speed * t, speed
+        s[:, tree.segment_index(f"knee_{side}")] = -0.3 * (1 - np.cos(ph + 0.4 * np.pi))
+    _, _, _, points = problem.evaluate(s, np.zeros_like(s), np.zeros_like(s))
+    heel = points[:, 0]  # heel_r, x relative to the pelvis
+    s[:, 0] = heel[0] - heel
+    duration = float(s[-1, 0] / speed)
     s[:, 1] = pelvis_height(problem, s)
-    sd[:, 1] = np.gradient(s[:, 1], t)
-    sdd[:, 1] = np.gradient(sd[:, 1], t)
-    return s, sd, sdd
+    t = phase * duration
+    sd = np.gradient(s, t, axis=0)
+    sdd = np.gradient(sd, t, axis=0)
+    return s, sd, sdd, duration
 
 
 def solve_predictive(params, speed: float, *, n_nodes: int = 40, torque_rate: float = 1.0, smoothness: float = 1.0,
@@ -79,7 +80,8 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 40, torque_rate: fl
     effort = col.time_mean((col.tau / bw) ** 2)
     rate = (col.tau[:, 1:] - col.tau[:, :-1]) / col.h / (bw / 0.1)
     objective = effort + torque_rate * ca.sum1(ca.sum2(rate**2)) / (problem.n_nodes - 1) \
-        + smoothness * col.force_rate()
-    col.set_guess(*generic_guess(problem, speed), GUESS_DURATION)
+        + smoothness * col.force_rate() + col.slipping()
+    s, sd, sdd, duration = generic_guess(problem, speed)
+    col.set_guess(s, sd, sdd, float(np.clip(duration, 0.31, 0.79)))
     values, stats = col.solve(objective, verbose=verbose)
     return make_solution("predictive", urdf, col, values, stats)

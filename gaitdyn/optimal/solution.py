@@ -3,11 +3,11 @@
 A :class:`WalkingSolution` holds one symmetric half stride on its collocation nodes (from
 :mod:`gaitdyn.optimal.collocation`). :meth:`WalkingSolution.full_stride` appends the mirrored half
 (legs swapped, pelvis advanced), and :meth:`WalkingSolution.resample` repeats that stride for any
-number of strides at any rate: the coordinates come from cubic Hermite interpolation of the nodes'
-positions and rates, and the contact forces and joint torques are *recomputed* there from the
-contact model and the CasADi inverse dynamics, so that every resampled frame is consistent with
-its own ``q, v, a`` (the small root residual between nodes, the discretisation error, is
-returned beside them).
+number of strides at any rate: positions and rates by cubic Hermite interpolation of the nodes'
+positions, rates and accelerations, and accelerations, joint torques, contact forces and contact
+points linearly between the nodes, as the trapezoidal collocation assumes them. (Recomputing
+the stiff contact forces on the interpolated positions instead would add a node-to-node ripple
+that the solution does not have.)
 
 Sign conventions: joint torques are Pinocchio's ``tau`` (proximal on distal segment, CCW about
 +Z seen from the right, N m); ground reaction forces act on the foot, world axes (x forward, y
@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import pinocchio as pin
 from scipy.interpolate import CubicHermiteSpline
 
 from gaitdyn.errors import InputShapeError
@@ -57,8 +58,6 @@ class Samples:
         Minimal coordinates ``[x, y, theta, joints]`` (m, rad) and their derivatives.
     tau : numpy.ndarray, shape (N, n_joints)
         Joint torques, N m.
-    residual : numpy.ndarray, shape (N, 3)
-        Root residual force (N) and moment (N m): zero at the nodes, the discretisation error between.
     point_forces : numpy.ndarray, shape (N, n_points, 2)
         (Fx, Fy) of each contact frame, N.
     points : numpy.ndarray, shape (N, n_points, 2)
@@ -72,10 +71,13 @@ class Samples:
     sd: np.ndarray
     sdd: np.ndarray
     tau: np.ndarray
-    residual: np.ndarray
     point_forces: np.ndarray
     points: np.ndarray
     frames: tuple
+
+    def pinocchio(self):
+        """Pinocchio's ``(q, v, a)`` of these samples (see :func:`~gaitdyn.optimal.casadi_dynamics.to_pinocchio`)."""
+        return to_pinocchio(self.s, self.sd, self.sdd)
 
     def foot_loads(self, threshold: float = 1.0) -> FootLoads:
         """Resultant ground reaction and CoP of each foot (CoP NaN where ``Fy < threshold`` N)."""
@@ -164,7 +166,7 @@ class WalkingSolution:
         return Samples(
             time=cat([n.time, n.time[1:] + T]),
             s=cat([n.s, s2[1:]]), sd=cat([n.sd, self._mirror(n.sd)[1:]]), sdd=cat([n.sdd, self._mirror(n.sdd)[1:]]),
-            tau=cat([n.tau, (n.tau @ jm.T)[1:]]), residual=cat([n.residual, n.residual[1:]]),
+            tau=cat([n.tau, (n.tau @ jm.T)[1:]]),
             point_forces=cat([n.point_forces, n.point_forces[1:, frame_swap]]),
             points=cat([n.points, (n.points[:, frame_swap] + [self.speed * T, 0.0])[1:]]), frames=n.frames)
 
@@ -187,7 +189,7 @@ class WalkingSolution:
         Returns
         -------
         Samples
-            Times from ``start`` on; forces and torques recomputed at each sample.
+            Times from ``start`` on (see the module docstring for the interpolation).
         """
         if n_strides < 1 or not (np.isfinite(rate) and rate > 0):
             raise InputShapeError(f"need n_strides >= 1 and a positive rate, got {n_strides}, {rate}")
@@ -200,11 +202,15 @@ class WalkingSolution:
         s = s_spline(tau_in)
         s[:, 0] += k * self.stride_length
         sd = v_spline(tau_in)
-        sdd = np.column_stack([np.interp(tau_in, full.time, full.sdd[:, j]) for j in range(full.sdd.shape[1])])
-        residual, tau, forces, points = self.problem.evaluate(s, sd, sdd)
-        npts = len(full.frames)
-        return Samples(t, s, sd, sdd, tau, residual, forces.reshape(-1, npts, 2), points.reshape(-1, npts, 2),
-                       full.frames)
+        x = k * self.stride_length
+
+        def lin(arr):
+            flat = arr.reshape(len(full.time), -1)
+            return np.column_stack([np.interp(tau_in, full.time, c) for c in flat.T]).reshape((-1, *arr.shape[1:]))
+
+        points = lin(full.points)
+        points[..., 0] += x[:, None]
+        return Samples(t, s, sd, lin(full.sdd), lin(full.tau), lin(full.point_forces), points, full.frames)
 
     def to_trajectory(self, n_strides: int = 2, rate: float = 100.0) -> Trajectory:
         """A :class:`~gaitdyn.trajectory.Trajectory` (what the replay reads) with per-foot loads on ``sole_s``."""
@@ -212,9 +218,11 @@ class WalkingSolution:
         q, _, _ = to_pinocchio(smp.s, smp.sd)
         loads = smp.foot_loads()
         model = self.problem.model
+        data = model.createData()
+        pin.framesForwardKinematics(model, data, pin.neutral(model))
         forces, cops = {}, {}
         for side in SIDES:
-            z = model.frames[model.getFrameId(f"sole_{side}")].placement.translation[2]
+            z = data.oMf[model.getFrameId(f"sole_{side}")].translation[2]  # the foot's lateral offset
             f = np.column_stack([loads.force[side], np.zeros(len(q))])
             unloaded = np.isnan(loads.cop[side])
             f[unloaded] = np.nan

@@ -3,15 +3,22 @@
 The reference is the one stride of Winter (2009) Table A.1 (right heel strike at frame 28 to the
 next at frame 97, toe-off at frame 70): hip, knee and ankle angles and the trunk (HAT) angle of
 the right side from the markers (6 Hz low-pass, as in Winter's own processing), as functions of
-the percentage of the stride. Only that stride is tracked, so other normative sets remain an
+the percentage of the stride. A symmetric gait's trunk angle repeats every half stride, so the
+trunk reference is the half-periodic part of Winter's rib-cage-to-hip angle, and hip flexion is
+the thigh's angle from it. Only that stride is tracked, so other normative sets remain an
 independent check. The angles are tracked against the *phase* of the half stride, so the
 reference is time-scaled to whatever stride time the solution picks; the duration is bounded to
-±20 % of a target stride time, by default Winter's scaled to the subject and speed by dynamic
-similarity (stride frequency ∝ sqrt(speed), times ∝ sqrt(leg length)).
+±20 % of a target: the given stride time, or by default the cadence at which the reference's
+angles on this subject's segments walk at the requested speed without the stance foot sliding
+(:func:`reference_guess`).
 
-The cost is ``mean_t sum_j ((q_j - ref_j) / 0.1 rad)^2`` over the six joints, the trunk angle at a
-tenth of that weight, plus a small effort ``mean_t sum_j (tau_j / (m g * 1 m))^2`` and a tiny
-acceleration regulariser.
+The cost is ``mean_t sum_j ((q_j - ref_j) / 0.1 rad)^2`` over the six joints and the trunk (HAT)
+angle (Winter's trunk made half-stride periodic, as a symmetric gait's must be), plus the pelvis
+height that the reference angles imply with the lowest contact point on the ground
+(``((y - y_ref) / 2 cm)^2``: the angles alone are tracked as well by hopping), a small effort
+``mean_t sum_j (tau_j / (m g * 1 m))^2`` and the contact-force-rate regulariser of
+:meth:`~gaitdyn.optimal.collocation.Collocation.force_rate` and the no-slip penalty of
+:meth:`~gaitdyn.optimal.collocation.Collocation.slipping`.
 
 Examples
 --------
@@ -113,33 +120,20 @@ def winter_reference(path: str | os.PathLike) -> GaitReference:
     pct = np.linspace(0.0, 100.0, hs2 - hs + 1)
     flat = (pct >= 20) & (pct <= 40)
     offset = float(np.mean(seg["foot"][stride][flat]))
-    j = joint_angles(seg, ankle_offset=offset)
     hat = seg["trunk"][stride].copy()
     hat[-1] = hat[0] = 0.5 * (hat[0] + hat[-1])
     spline = CubicSpline(pct / 100.0, hat, bc_type="periodic")
     hat_sym = 0.5 * (hat + spline(np.mod(pct / 100.0 + 0.5, 1.0)))  # a symmetric gait's trunk: half-periodic
-    angles = {"hip": j["hip_flexion"][stride], "knee": -j["knee_flexion"][stride],
-              "ankle": j["ankle_dorsiflexion"][stride], "hat": hat_sym}
+    # hip flexion from that symmetric trunk: the rib-cage-to-trochanter line also swings with the
+    # thigh (the skin marker), and measuring from it would shrink the thigh's range and the stride
+    seg_stride = {k: v[stride] for k, v in seg.items()}
+    j = joint_angles(seg_stride, reference=hat_sym, ankle_offset=offset)
+    angles = {"hip": j["hip_flexion"], "knee": -j["knee_flexion"], "ankle": j["ankle_dorsiflexion"], "hat": hat_sym}
     lengths = segment_lengths(lm)
     hip_x = mk["RIGHT HIP"][:, 0]
     duration = float(trial.time[hs2] - trial.time[hs])
     return GaitReference(pct, angles, duration, float((hip_x[hs2] - hip_x[hs]) / duration),
                          float(np.median(lengths["thigh"] + lengths["shank"])), (to - hs) / (hs2 - hs))
-
-
-def target_stride_time(reference: GaitReference, leg_length: float, speed: float) -> float:
-    """Stride time (s) of the reference scaled to another leg length (m) and speed (m/s).
-
-    Dynamic similarity: times scale with ``sqrt(leg length)``; at a given leg length, stride
-    frequency grows as ``sqrt(speed)`` (stride length as ``sqrt(speed)`` too).
-
-    Examples
-    --------
-    >>> ref = GaitReference(np.array([0.0, 100.0]), {}, 1.0, 1.4, 0.8, 0.6)
-    >>> round(target_stride_time(ref, 0.8, 1.4 / 4), 3)
-    2.0
-    """
-    return reference.stride_time * np.sqrt(leg_length / reference.leg_length) * np.sqrt(reference.speed / speed)
 
 
 def pelvis_height(problem: HalfStride, s: np.ndarray, clearance: float = -0.003) -> np.ndarray:
@@ -151,29 +145,48 @@ def pelvis_height(problem: HalfStride, s: np.ndarray, clearance: float = -0.003)
     return clearance - lowest
 
 
-def reference_guess(problem: HalfStride, reference: GaitReference, speed: float, duration: float):
-    """Initial guess from the reference angles: ``(s, sd, sdd)`` of shape (N, ns) on the nodes."""
+def stance_advance(problem: HalfStride, s: np.ndarray) -> np.ndarray:
+    """Pelvis x (m, from 0) at which the right foot's lowest contact point does not slide.
+
+    ``s`` holds the angles on the nodes of a half stride whose stance leg is the right one; between
+    two nodes the pelvis advances by the backward travel, relative to the pelvis, of the right
+    contact point that is the lower one at the first node.
+    """
+    s0 = s.copy()
+    s0[:, :2] = 0.0
+    _, _, _, points = problem.evaluate(s0, np.zeros_like(s0), np.zeros_like(s0))
+    right = [i for i, f in enumerate(problem.frames) if f.endswith("_r")]
+    x, y = points[:, [2 * i for i in right]], points[:, [2 * i + 1 for i in right]]
+    low = np.argmin(y[:-1], axis=1)
+    k = np.arange(len(low))
+    step = x[k, low] - x[k + 1, low]
+    return np.concatenate([[0.0], np.cumsum(step)])
+
+
+def reference_guess(problem: HalfStride, reference: GaitReference, speed: float, duration: float | None = None):
+    """Initial guess from the reference angles: ``(s, sd, sdd, duration)`` on the nodes.
+
+    The pelvis advances so that the right (stance) foot does not slide (:func:`stance_advance`);
+    without ``duration`` that advance over ``speed`` sets it, otherwise the advance is scaled to
+    ``speed * duration``.
+    """
     n, tree = problem.n_nodes, problem.tree
     phase = np.linspace(0.0, 0.5, n)
-    stride = 2.0 * duration
-    s, sd, sdd = (np.zeros((n, problem.ns)) for _ in range(3))
+    s = np.zeros((n, problem.ns))
     for side, shift in (("r", 0.0), ("l", 0.5)):
         a = reference.at(phase + shift)
-        d1, d2 = reference.derivative(phase + shift, 1), reference.derivative(phase + shift, 2)
         for joint in JOINTS:
-            k = tree.segment_index(f"{joint}_{side}")
-            s[:, k], sd[:, k], sdd[:, k] = a[joint], d1[joint] / stride, d2[joint] / stride**2
-    hat = reference.at(phase)["hat"]
-    s[:, 2] = hat
-    sd[:, 2] = reference.derivative(phase, 1)["hat"] / stride
-    sdd[:, 2] = reference.derivative(phase, 2)["hat"] / stride**2
-    t = phase * stride
-    s[:, 0] = speed * t
-    sd[:, 0] = speed
+            s[:, tree.segment_index(f"{joint}_{side}")] = a[joint]
+    s[:, 2] = reference.at(phase)["hat"]
+    x = stance_advance(problem, s)
+    if duration is None:
+        duration = float(x[-1] / speed)
+    s[:, 0] = x * (speed * duration / x[-1])
     s[:, 1] = pelvis_height(problem, s)
-    sd[:, 1] = np.gradient(s[:, 1], t)
-    sdd[:, 1] = np.gradient(sd[:, 1], t)
-    return s, sd, sdd
+    t = np.linspace(0.0, duration, n)
+    sd = np.gradient(s, t, axis=0)
+    sdd = np.gradient(sd, t, axis=0)
+    return s, sd, sdd, duration
 
 
 def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolution:
@@ -181,9 +194,9 @@ def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolutio
     problem = col.problem
     S, SD, SDD = (np.asarray(values[k]).T for k in ("S", "SD", "SDD"))
     T = float(values["T"])
-    residual, tau, forces, points = problem.evaluate(S, SD, SDD)
+    _, tau, forces, points = problem.evaluate(S, SD, SDD)
     npts = len(problem.frames)
-    nodes = Samples(np.linspace(0.0, T, problem.n_nodes), S, SD, SDD, tau, residual,
+    nodes = Samples(np.linspace(0.0, T, problem.n_nodes), S, SD, SDD, tau,
                     forces.reshape(-1, npts, 2), points.reshape(-1, npts, 2), problem.frames)
     return WalkingSolution(kind, urdf, col.speed, nodes, stats, problem)
 
@@ -203,7 +216,8 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
         Default: Winter's Table A.1 at ``../shared/data/winter/WinterTableA1.txt`` of the project
         (or ``$GAITDYN_WINTER``); a path is read with :func:`winter_reference`.
     stride_time : float, optional
-        Target stride time, s (the solution stays within ±20 %); default :func:`target_stride_time`.
+        Target stride time, s (the solution stays within ±20 %); default from the reference's
+        geometry at ``speed`` (:func:`reference_guess`).
     n_nodes : int
         Collocation nodes of the half stride.
     effort : float
@@ -224,11 +238,12 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
         problem = HalfStride(load(urdf).model, n_nodes=n_nodes)
     if not isinstance(reference, GaitReference):
         reference = winter_reference(reference if reference is not None else default_winter_path())
-    leg = params.segments["thigh"].length + params.segments["shank"].length
-    target = stride_time if stride_time is not None else target_stride_time(reference, leg, speed)
-    if not (np.isfinite(target) and 0.6 <= target <= 2.0):
-        raise ModelError(f"stride time must be 0.6-2.0 s, got {target!r}")
-    half = target / 2.0
+    if stride_time is not None and not (np.isfinite(stride_time) and 0.6 <= stride_time <= 2.0):
+        raise ModelError(f"stride time must be 0.6-2.0 s, got {stride_time!r}")
+    guess = reference_guess(problem, reference, speed, None if stride_time is None else stride_time / 2.0)
+    half = guess[3]
+    if not 0.3 <= half <= 1.0:
+        raise ModelError(f"the reference's stride at {speed} m/s lasts {2 * half:.2f} s: outside 0.6-2.0 s")
     col = Collocation(problem, speed, (0.8 * half, 1.2 * half))
     n = problem.n_nodes
     phase = np.linspace(0.0, 0.5, n)
@@ -241,18 +256,17 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
             weights.append(1.0)
     rows.append(2)
     refs.append(reference.at(phase)["hat"])
-    weights.append(0.1)
+    weights.append(1.0)
     ref = ca.DM(np.array(refs))
     w = ca.DM(np.sqrt(weights))
     err = (col.S[rows, :] - ref) / 0.1
     track = col.time_mean((err * ca.repmat(w, 1, n)) ** 2)
     work = col.time_mean((col.tau / problem.weight) ** 2)
-    guess = reference_guess(problem, reference, speed, half)
     # the pelvis height that the reference angles imply with a foot on the ground: without it the
     # angles alone are tracked as well by hopping
     height = col.time_mean(((col.S[1, :] - ca.DM(guess[0][:, 1]).T) / 0.02) ** 2)
-    col.set_guess(*guess, half)
-    objective = track + height + effort * work + smoothness * col.force_rate()
+    col.set_guess(*guess)
+    objective = track + height + effort * work + smoothness * col.force_rate() + col.slipping()
     values, stats = col.solve(objective, verbose=verbose)
     return make_solution("tracking", urdf, col, values, stats)
 
@@ -278,7 +292,7 @@ def read_reference_csv(path: str | os.PathLike, stride_time: float, *, speed: fl
     >>> import tempfile, pathlib
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "ref.csv"
     >>> _ = p.write_text("percent,hip_flexion_deg,knee_flexion_deg,ankle_dorsiflexion_deg\\n0,20,5,0\\n"
-    ...                  "50,-10,10,10\\n100,20,5,0\\n")
+    ...                  "50,-10,10,10\\n75,10,60,-10\\n100,20,5,0\\n")
     >>> round(float(read_reference_csv(p, 1.1).angles["knee"][1]), 4)
     -0.1745
     """

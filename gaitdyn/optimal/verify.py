@@ -4,7 +4,7 @@
   external forces gives the joint torques of the solution and a zero root wrench;
 - :func:`forward_simulation`: Pinocchio's ABA, driven by the solution's joint torques (linear
   between nodes) with the contact model evaluated on Pinocchio's own frame kinematics, integrated
-  from the first node (explicit Runge-Kutta, tight tolerances).
+  from the first node (LSODA, which switches to a stiff method in contact; tight tolerances).
 
 Examples
 --------
@@ -60,7 +60,7 @@ def rnea_check(sol: WalkingSolution) -> dict:
     return {"tau_max_abs_Nm": tau_err, "root_max_abs": root}
 
 
-def forward_simulation(sol: WalkingSolution, duration: float = 0.2, *, rtol: float = 1e-9) -> dict:
+def forward_simulation(sol: WalkingSolution, duration: float = 0.2, *, rtol: float = 1e-8) -> dict:
     """ABA simulation driven by the solution's torques; deviation of the angles from the solution.
 
     Returns
@@ -97,8 +97,8 @@ def forward_simulation(sol: WalkingSolution, duration: float = 0.2, *, rtol: flo
         return np.concatenate([sd, sdd])
 
     t_eval = np.linspace(0.0, duration, 201)
-    out = solve_ivp(rhs, (0.0, duration), np.concatenate([n.s[0], n.sd[0]]), method="RK45", rtol=rtol,
-                    atol=rtol, t_eval=t_eval, max_step=1e-3)
+    out = solve_ivp(rhs, (0.0, duration), np.concatenate([n.s[0], n.sd[0]]), method="LSODA", rtol=rtol,
+                    atol=rtol, t_eval=t_eval, max_step=2e-3)
     s_sim = out.y[:ns].T
     s_sol = CubicHermiteSpline(n.time, n.s, n.sd, axis=0)(out.t)
     angle_err = float(np.rad2deg(np.abs(s_sim[:, 2:] - s_sol[:, 2:]).max()))
