@@ -1,4 +1,4 @@
-"""Tracking gait: follow the joint angles of Winter's stride at a requested speed, small effort.
+"""Tracking gait: follow the joint angles of Winter's stride at a requested speed, with an effort term.
 
 The reference is the one stride of Winter (2009) Table A.1 (right heel strike at frame 28 to the
 next at frame 97, toe-off at frame 70): hip, knee and ankle angles and the trunk (HAT) angle of
@@ -15,8 +15,9 @@ angles on this subject's segments walk at the requested speed without the stance
 The cost is ``mean_t sum_j ((q_j - ref_j) / 0.1 rad)^2`` over the six joints and the trunk (HAT)
 angle (Winter's trunk made half-stride periodic, as a symmetric gait's must be), plus the pelvis
 height that the reference angles imply with the lowest contact point on the ground
-(``((y - y_ref) / 2 cm)^2``: the angles alone are tracked as well by hopping), a small effort
-``mean_t sum_j (tau_j / (m g * 1 m))^2`` and the contact-force-rate regulariser of
+(``((y - y_ref) / 2 cm)^2``: the angles alone are tracked as well by hopping), an effort term
+``effort * mean_t sum_j (tau_j / (m g * 1 m))^2`` (``effort = 15`` by default: at 1.3 m/s, weights 1 / 5 / 15
+gave hip extensor peaks of 2.4 / 1.9 / 1.5 N m/kg and propulsion peaks of 0.05 / 0.09 / 0.13 BW), the contact-force-rate regulariser of
 :meth:`~gaitdyn.optimal.collocation.Collocation.force_rate` and the no-slip penalty of
 :meth:`~gaitdyn.optimal.collocation.Collocation.slipping`.
 
@@ -202,7 +203,7 @@ def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolutio
 
 
 def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.PathLike | None = None,
-                   stride_time: float | None = None, n_nodes: int = 40, effort: float = 1.0, smoothness: float = 0.3,
+                   stride_time: float | None = None, n_nodes: int = 40, effort: float = 15.0, smoothness: float = 0.3,
                    problem: HalfStride | None = None, verbose: bool = False) -> WalkingSolution:
     """Solve the tracking gait of a ``body7`` subject (see the module docstring).
 
