@@ -16,8 +16,9 @@ The cost is ``mean_t sum_j ((q_j - ref_j) / 0.1 rad)^2`` over the six joints and
 angle (Winter's trunk made half-stride periodic, as a symmetric gait's must be), plus the pelvis
 height that the reference angles imply with the lowest contact point on the ground
 (``((y - y_ref) / 2 cm)^2``: the angles alone are tracked as well by hopping), an effort term
-``effort * mean_t sum_j (tau_j / (m g * 1 m))^2`` (``effort = 15`` by default: at 1.3 m/s, weights 1 / 5 / 15
-gave hip extensor peaks of 2.4 / 1.9 / 1.5 N m/kg and propulsion peaks of 0.05 / 0.09 / 0.13 BW), the contact-force-rate regulariser of
+``effort * mean_t sum_j (tau_j / (m g * 1 m))^2`` (``effort = 15`` by default: at 1.3 m/s,
+weights 1 / 5 / 15 gave hip extensor peaks of 2.4 / 1.9 / 1.5 N m/kg and propulsion peaks of
+0.05 / 0.09 / 0.13 BW), the contact-force-rate regulariser of
 :meth:`~gaitdyn.optimal.collocation.Collocation.force_rate` and the no-slip penalty of
 :meth:`~gaitdyn.optimal.collocation.Collocation.slipping`.
 
