@@ -47,27 +47,30 @@ def test_rnea_reproduces_the_solution_torques_at_the_nodes(tracking):
 
 
 @pytest.mark.xfail(strict=True, reason="trapezoidal collocation at 40 nodes (h = 14 ms) does not resolve the "
-                   "stiff foot-contact mode of the light foot (period ~20 ms): measured 1.6 deg after 10 ms and 21 deg "
-                   "after 0.2 s, at the ankle of the foot leaving the ground")
+                   "stiff contact mode of the light foot (period ~20 ms): the simulation leaves the solution at the "
+                   "ankle of the foot leaving the ground, 158 deg after 0.2 s")
 def test_aba_forward_simulation_follows_the_solution_for_0_2_s(tracking):
     sim = forward_simulation(tracking, 0.2)
+    print(f"ABA driven by the solution's torques: max angle error {sim['max_angle_error_deg']:.2f} deg over 0.2 s")
     assert sim["max_angle_error_deg"] < 1.0
 
 
 def test_resampled_gait_is_periodic_and_left_right_symmetric(tracking):
     rate = 200.0
-    smp = tracking.resample(2, rate)
     T, L = tracking.stride_time, tracking.stride_length
-    k = int(round(T * rate))
-    t = smp.time
-    # after one stride everything repeats, the pelvis one stride length ahead
-    later = np.interp(t[:k] + T, t, smp.s[:, 3])
-    assert np.abs(later - smp.s[:k, 3]).max() < 1e-6
-    assert np.interp(t[5] + T, t, smp.s[:, 0]) - smp.s[5, 0] == pytest.approx(L, abs=1e-6)
-    # half a stride later the right leg does what the left did
+    first = tracking.resample(1, rate)
+    # one stride later everything repeats, the pelvis one stride length ahead
+    later = tracking.resample(1, rate, start=T)
+    assert np.abs(later.s[:, 2:] - first.s[:, 2:]).max() < 1e-9
+    assert np.abs(later.s[:, 0] - first.s[:, 0] - L).max() < 1e-9
+    assert np.abs(later.tau - first.tau).max() < 1e-9
+    # half a stride later the right leg does what the left did, and the right foot carries the left's load
+    half = tracking.resample(1, rate, start=T / 2)
     tree = tracking.problem.tree
-    r, left = tree.segment_index("knee_r"), tree.segment_index("knee_l")
-    assert np.abs(np.interp(t[:k] + T / 2, t, smp.s[:, r]) - smp.s[:k, left]).max() < 1e-6
+    for joint in ("hip", "knee", "ankle"):
+        r, left = tree.segment_index(f"{joint}_r"), tree.segment_index(f"{joint}_l")
+        assert np.abs(half.s[:, r] - first.s[:, left]).max() < 1e-9
+    assert np.abs(half.foot_loads().force["r"] - first.foot_loads().force["l"]).max() < 1e-6
 
 
 def test_solution_stays_within_joint_limits_and_the_contact_deformation(figures):
