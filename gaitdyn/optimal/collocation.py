@@ -195,7 +195,7 @@ class Collocation:
         Raises
         ------
         ConvergenceError
-            When IPOPT stops without an optimal (or acceptable) point.
+            When IPOPT stops without an optimal point (an "acceptable" one is refused too).
         """
         opti = self.opti
         opti.minimize(objective)
@@ -213,6 +213,9 @@ class Collocation:
                                    f"{stats.get('iter_count', '?')} iterations") from exc
         wall = time.perf_counter() - t0
         stats = sol.stats()
+        if stats["return_status"] != "Solve_Succeeded":  # an "acceptable" point may violate the dynamics
+            raise ConvergenceError(f"IPOPT stopped at a point that is only {stats['return_status']} after "
+                                   f"{stats['iter_count']} iterations: not a solution")
         values = {k: np.asarray(sol.value(getattr(self, k))) for k in ("S", "SD", "SDD", "T")}
         return values, {"iterations": int(stats["iter_count"]), "solve_time_s": wall,
                         "status": stats["return_status"], "objective": float(sol.value(objective))}
