@@ -12,7 +12,8 @@ The problem
     than explicit forward dynamics). Left-right symmetry closes the half stride: the last node is
     the first one with the legs swapped and the pelvis advanced by ``speed * T`` (positions, rates
     and accelerations, so the torques are continuous across the boundary). Joint angles stay
-    within the model's limits (Pinocchio's ``lowerPositionLimit`` / ``upperPositionLimit``).
+    within the model's limits (Pinocchio's ``lowerPositionLimit`` / ``upperPositionLimit``) and the
+root segment within :data:`ROOT_TILT` of upright.
 
 The solver is IPOPT with MUMPS through :class:`casadi.Opti`, the whole graph expanded to SX.
 
@@ -35,6 +36,9 @@ import numpy as np
 from gaitdyn.errors import ConvergenceError, ModelError
 from gaitdyn.optimal.casadi_dynamics import PlanarTree
 from gaitdyn.optimal.contact import ContactModel, contact_frames
+
+#: Largest tilt of the root segment from upright, rad.
+ROOT_TILT = np.radians(30.0)
 
 
 def _swap_side(name: str) -> str:
@@ -157,6 +161,9 @@ class Collocation:
         lo, hi = ca.DM(problem.lower), ca.DM(problem.upper)
         opti.subject_to(opti.bounded(ca.repmat(lo, 1, n - 1), S[3:, :-1], ca.repmat(hi, 1, n - 1)))
         opti.subject_to(opti.bounded(duration_bounds[0], self.T, duration_bounds[1]))
+        # the root segment (the HAT) stays within 30 deg of upright: without it a predictive solve
+        # can end upside down, "floating" on the discretisation error of a large rotation
+        opti.subject_to(opti.bounded(-ROOT_TILT, S[2, :-1], ROOT_TILT))
 
     def time_mean(self, values):
         """Trapezoidal time average over the half stride of the column sums of a (rows, N) expression."""
