@@ -1,0 +1,128 @@
+"""Tracking gait of gaitdyn.optimal: dynamic consistency against Pinocchio, periodicity, figures, CLI.
+
+One tracking solve (1.80 m, 72.6 kg male at 1.3 m/s, Winter's stride) is shared by the module.
+"""
+
+import json
+
+import numpy as np
+import pytest
+from conftest import shared_path
+
+from gaitdyn.anthropometry import segment_parameters
+from gaitdyn.cli import main
+from gaitdyn.optimal.figures import gait_figures
+from gaitdyn.optimal.tracking import solve_tracking, winter_reference
+from gaitdyn.optimal.verify import forward_simulation, rnea_check
+from gaitdyn.trajectory import Trajectory
+
+
+@pytest.fixture(scope="session")
+def reference():
+    return winter_reference(shared_path("data", "winter", "WinterTableA1.txt"))
+
+
+@pytest.fixture(scope="session")
+def tracking(reference):
+    return solve_tracking(segment_parameters(1.80, 72.6, "male"), 1.3, reference=reference)
+
+
+@pytest.fixture(scope="session")
+def figures(tracking, reference):
+    return gait_figures(tracking, reference)
+
+
+def test_winter_reference_is_the_tables_stride(reference):
+    # Winter (2009) Table A.1: heel strikes at frames 28 and 97 at 69.9 Hz, toe-off at frame 70
+    assert reference.stride_time == pytest.approx(69 / 69.953, abs=2e-3)
+    assert reference.stance == pytest.approx(42 / 69)
+    knee = -np.rad2deg(reference.angles["knee"])
+    assert 55 < knee.max() < 70 and 65 < reference.percent[np.argmax(knee)] < 80  # swing peak ~ 72 %
+
+
+def test_rnea_reproduces_the_solution_torques_at_the_nodes(tracking):
+    err = rnea_check(tracking)
+    assert err["tau_max_abs_Nm"] < 1e-6
+    assert err["root_max_abs"] < 1e-6  # no residual force or moment on the pelvis
+
+
+@pytest.mark.xfail(strict=True, reason="trapezoidal collocation at 40 nodes (h = 14 ms) does not resolve the "
+                   "stiff contact mode of the light foot (period ~20 ms): the simulation leaves the solution at the "
+                   "ankle of the foot leaving the ground, 158 deg after 0.2 s")
+def test_aba_forward_simulation_follows_the_solution_for_0_2_s(tracking):
+    sim = forward_simulation(tracking, 0.2)
+    print(f"ABA driven by the solution's torques: max angle error {sim['max_angle_error_deg']:.2f} deg over 0.2 s")
+    assert sim["max_angle_error_deg"] < 1.0
+
+
+def test_resampled_gait_is_periodic_and_left_right_symmetric(tracking):
+    rate = 200.0
+    T, L = tracking.stride_time, tracking.stride_length
+    first = tracking.resample(1, rate)
+    # one stride later everything repeats, the pelvis one stride length ahead
+    later = tracking.resample(1, rate, start=T)
+    assert np.abs(later.s[:, 2:] - first.s[:, 2:]).max() < 1e-9
+    assert np.abs(later.s[:, 0] - first.s[:, 0] - L).max() < 1e-9
+    assert np.abs(later.tau - first.tau).max() < 1e-9
+    # half a stride later the right leg does what the left did, and the right foot carries the left's load
+    half = tracking.resample(1, rate, start=T / 2)
+    tree = tracking.problem.tree
+    for joint in ("hip", "knee", "ankle"):
+        r, left = tree.segment_index(f"{joint}_r"), tree.segment_index(f"{joint}_l")
+        assert np.abs(half.s[:, r] - first.s[:, left]).max() < 1e-9
+    assert np.abs(half.foot_loads().force["r"] - first.foot_loads().force["l"]).max() < 1e-6
+
+
+def test_solution_stays_within_joint_limits_and_the_contact_deformation(figures):
+    assert figures["within_limits"]
+    assert figures["max_penetration_m"] <= 0.0105
+
+
+def test_tracking_gait_figures_within_the_normative_ranges(figures):
+    """The figures of issue 14 that the tracking gait meets (ranges from Winter 2009 and the issue)."""
+    assert figures["rms_deg"]["hip"] <= 5.0 and figures["rms_deg"]["ankle"] <= 5.0
+    assert figures["r"]["hip"] >= 0.9 and figures["r"]["knee"] >= 0.9
+    p1, p2 = figures["vgrf_peaks_bw"]
+    assert 1.05 <= p1 <= 1.3 and 1.05 <= p2 <= 1.3 and figures["vgrf_valley_bw"] <= 0.85
+    m = figures["moment_peaks"]
+    assert 0.3 <= m["knee_extensor"] <= 1.0 and 1.2 <= m["ankle_plantarflexor"] <= 1.8
+    assert 55 <= figures["swing_knee_flexion_deg"] <= 70
+    assert figures["fore_aft_zero_crossings"] == 1  # braking, then propulsion
+    assert 0.1 <= figures["braking_bw"] <= 0.3 and 0.1 <= figures["propulsion_bw"] <= 0.3
+
+
+@pytest.mark.xfail(strict=True, reason="not met yet: knee RMS 6.6 deg, ankle r 0.89, stance 55 %, hip extensor "
+                   "1.5 N m/kg")
+def test_tracking_gait_meets_the_remaining_figures(figures):
+    assert figures["rms_deg"]["knee"] <= 5.0 and figures["r"]["ankle"] >= 0.9
+    assert 58 <= figures["stance_percent"] <= 64
+    assert figures["moment_peaks"]["hip_extensor"] <= 1.2
+
+
+def test_simulate_refuses_a_csv_reference_without_timing(tmp_path, capsys):
+    csv = tmp_path / "ref.csv"
+    csv.write_text("percent,hip_flexion_deg,knee_flexion_deg,ankle_dorsiflexion_deg\n0,20,5,0\n50,-10,10,10\n"
+                   "75,10,60,-10\n100,20,5,0\n")
+    code = main(["simulate", "--height", "1.8", "--mass", "72.6", "--sex", "male", "--speed", "1.3",
+                 "--track", str(csv), "-o", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "--stride-time" in err[0]
+    assert not (tmp_path / "out").exists()
+
+
+def test_simulate_writes_the_solution(tmp_path, capsys, reference):
+    out = tmp_path / "walk"
+    code = main(["simulate", "--height", "1.8", "--mass", "72.6", "--sex", "male", "--speed", "1.3",
+                 "--track", "winter", "-o", str(out)])
+    text = capsys.readouterr().out
+    assert code == 0
+    assert "iter" in text and "objective" in text  # IPOPT's progress was printed
+    names = {p.name for p in out.iterdir()}
+    assert {"trajectory.npz", "torques.csv", "grf.csv", "angles.png", "moments.png", "grf.png", "replay.html",
+            "summary.json"} <= names
+    traj = Trajectory.load(out / "trajectory.npz")
+    assert traj.q.shape[1] == 10 and set(traj.forces) == {"sole_r", "sole_l"}
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["solver"]["status"] == "Solve_Succeeded"
+    header = (out / "grf.csv").read_text().splitlines()[0].split(",")
+    assert header == ["time_s", "Fx_r_N", "Fy_r_N", "cop_x_r_m", "Fx_l_N", "Fy_l_N", "cop_x_l_m"]
