@@ -5,6 +5,7 @@ import pinocchio as pin
 import pytest
 
 from gaitdyn.anthropometry import segment_parameters
+from gaitdyn.conventions import GRAVITY
 from gaitdyn.models import body5, body7, load
 from gaitdyn.optimal.casadi_dynamics import PlanarTree, root_force_to_world, to_pinocchio
 from gaitdyn.optimal.contact import ContactModel
@@ -46,7 +47,7 @@ def test_contact_points_and_their_velocities_match_pinocchio_frames():
 
 
 def test_contact_force_law():
-    weight = 72.6 * 9.80665
+    weight = 72.6 * GRAVITY
     c = ContactModel.for_body_weight(weight)
     # the softplus depth is never below the penetration: at most 1 cm under 1.3 body weights
     depth = np.linspace(0.0, 0.02, 201)

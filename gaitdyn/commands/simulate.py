@@ -47,6 +47,8 @@ def run(args) -> int:
     from gaitdyn.io import output_dir
     from gaitdyn.optimal.figures import gait_figures
     from gaitdyn.optimal.outputs import write_solution
+    from gaitdyn.viz import write_html
+    from gaitdyn.viz.solution_plots import plot_solution
 
     if args.strides < 1 or args.nodes < 10:
         raise ModelError(f"--strides must be >= 1 and --nodes >= 10, got {args.strides}, {args.nodes}")
@@ -68,6 +70,9 @@ def run(args) -> int:
     figs = gait_figures(sol, reference)
     with output_dir(out) as tmp:
         paths = write_solution(sol, tmp, n_strides=args.strides, figures=figs)
+        paths += plot_solution(sol, figs, tmp)
+        write_html(tmp / "trajectory.npz", tmp / "replay.html")
+        paths.append(tmp / "replay.html")
     st = sol.stats
     print(f"{sol.kind} gait: {st['status']} in {st['iterations']} iterations, {st['solve_time_s']:.1f} s; "
           f"stride {sol.stride_length:.3f} m in {sol.stride_time:.3f} s; stance {figs['stance_percent']:.1f} %")

@@ -41,7 +41,7 @@ import casadi as ca
 import numpy as np
 import pinocchio as pin
 
-from gaitdyn.dynamics._planar import planar_structure
+from gaitdyn.dynamics.planar import planar_structure
 from gaitdyn.errors import ModelError
 
 

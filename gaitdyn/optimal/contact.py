@@ -52,7 +52,8 @@ class ContactModel:
 
     Examples
     --------
-    >>> c = ContactModel.for_body_weight(72.6 * 9.80665)
+    >>> from gaitdyn.conventions import GRAVITY
+    >>> c = ContactModel.for_body_weight(72.6 * GRAVITY)
     >>> round(c.stiffness)
     92555
     >>> [round(float(f), 1) for f in c.force_numeric([0.0, -0.005], [0.0, 0.0])]  # 5 mm deep, at rest

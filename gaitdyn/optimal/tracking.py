@@ -41,12 +41,12 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from gaitdyn.errors import FileFormatError, ModelError
-from gaitdyn.mocap.filters import butter
 from gaitdyn.mocap.kinematics import joint_angles, segment_angles, segment_lengths
 from gaitdyn.mocap.markersets import landmarks
 from gaitdyn.mocap.winter import read_winter_table
 from gaitdyn.optimal.collocation import Collocation, HalfStride
 from gaitdyn.optimal.solution import Samples, WalkingSolution
+from gaitdyn.processing.filters import butter
 
 #: Winter (2009) Table A.1 events, 1-based frames: right heel strike, right toe-off, next heel strike.
 WINTER_EVENTS = (28, 70, 97)
