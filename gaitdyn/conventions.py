@@ -26,7 +26,7 @@ from gaitdyn.errors import InputShapeError
 
 __all__ = [
     "ANGLE_SIGNS", "GRAVITY", "GRAVITY_VECTOR", "MOMENT_SIGNS", "OPENSIM_COORDINATES", "OPENSIM_TO_CLINICAL",
-    "UNITS", "Column", "Side", "column_name", "joint_name", "parse_column", "parse_joint",
+    "UNITS", "Column", "Side", "column_name", "joint_name", "parse_column", "parse_joint", "side_of",
 ]
 
 #: Standard gravity, m/s^2 (the only place the number is written).
@@ -119,10 +119,22 @@ def parse_joint(name: str) -> tuple[str, Side]:
     >>> parse_joint("ankle_l")
     ('ankle', <Side.LEFT: 'Left'>)
     """
-    joint, sep, code = name.rpartition("_")
-    if not sep or not joint or code not in ("r", "l"):
+    side = side_of(name)
+    if side is None:
         raise InputShapeError(f"{name!r} is not a sided joint or segment name like 'knee_r'")
-    return joint, Side.parse(code)
+    return name[:-2], side
+
+
+def side_of(name: str) -> Side | None:
+    """The side a sided name ends in (``"sole_r"`` -> ``Side.RIGHT``), or None for an unsided name.
+
+    Examples
+    --------
+    >>> side_of("foot_l"), side_of("hat")
+    (<Side.LEFT: 'Left'>, None)
+    """
+    joint, sep, code = name.rpartition("_")
+    return Side.parse(code) if sep and joint and code in ("r", "l") else None
 
 
 @dataclass(frozen=True)

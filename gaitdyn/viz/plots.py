@@ -52,6 +52,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from gaitdyn.conventions import side_of
 from gaitdyn.errors import FileFormatError, InputShapeError
 from gaitdyn.io import atomic_write
 
@@ -364,8 +365,8 @@ def plot_grf(time, forces: Mapping[str, np.ndarray], /, *, body_weight: float | 
     unit = "BW" if body_weight else "N"
     pct = np.linspace(0.0, 100.0, 101)
     for i, (name, force) in enumerate(arrays.items()):
-        side = name.rsplit("_", 1)[-1] if "_" in name else name
-        colour = _colour(side, i)
+        sided = side_of(name)
+        colour = _colour(sided.code if sided else name, i)
         if not by_stance:
             for ax, k in zip(axes, range(len(components)), strict=True):
                 ax.plot(time, force[:, k], color=colour, linewidth=1.6, label=name)

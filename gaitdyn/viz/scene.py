@@ -53,7 +53,7 @@ from meshcat import geometry as mg
 from meshcat.commands import SetObject, SetProperty, SetTransform
 from meshcat.path import Path as MeshcatPath
 
-from gaitdyn.conventions import GRAVITY
+from gaitdyn.conventions import GRAVITY, side_of
 from gaitdyn.errors import InputShapeError, ModelError
 from gaitdyn.models import load
 from gaitdyn.trajectory import Trajectory
@@ -237,9 +237,10 @@ def contact_cycles(trajectory: Trajectory) -> list[tuple[str, float, float]]:
     times = trajectory.time - trajectory.time[0]
     out = []
     for frame, force in trajectory.forces.items():
-        side = _SIDES.get(frame.rsplit("_", 1)[-1]) if "_" in frame else None
-        if side is None:
+        sided = side_of(frame)
+        if sided is None:
             continue
+        side = _SIDES[sided.code]
         magnitude = np.linalg.norm(np.asarray(force, float), axis=1)
         loaded = np.isfinite(magnitude) & (magnitude > 1e-9)
         onsets = 1 + np.flatnonzero(loaded[1:] & ~loaded[:-1])  # loaded at the start is no strike
