@@ -56,3 +56,18 @@ def opensim_inputs(tmp_path_factory):
     trial = shared_path("data", "c3d", "c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d")
     assert main(["moments", str(trial), "--no-plots", "-o", str(out)]) == 0
     return {name: (out / name).read_text() for name in ("ik.mot", "grf.mot", "model.urdf")}
+
+
+def compass_swing(*, duration: float, rate: float):
+    """The floating compass walker swinging its leg for ``duration`` s at ``rate`` Hz (a real model)."""
+    import numpy as np
+
+    from gaitdyn.models import compass_floating
+    from gaitdyn.trajectory import Trajectory
+
+    t = np.arange(0.0, duration + 0.5 / rate, 1.0 / rate)
+    q = np.zeros((len(t), 5))
+    q[:, 0], q[:, 1] = 0.5 * t, 1.0
+    q[:, 2], q[:, 3] = np.cos(0.2), np.sin(0.2)
+    q[:, 4] = -0.4 * np.cos(2 * np.pi * t)
+    return Trajectory(compass_floating(), t, q)

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 import umsgpack
+from conftest import compass_swing
 
 from gaitdyn.errors import InputShapeError, ModelError
 from gaitdyn.models import compass_floating, load
@@ -124,3 +125,42 @@ def test_bad_inputs(walk):
         build_scene(Trajectory(walk.urdf, walk.time, walk.q, forces={"nowhere": walk.forces["sole_r"]}))
     with pytest.raises(ModelError, match="meshes"):
         build_scene(walk, meshes="fancy")
+
+
+def test_trunk_mesh_carries_arms_at_the_shoulders(walk):
+    """HAT's mass holds the arms (Winter): its mesh hangs one arm each side of the trunk box."""
+    _, _, visual = load(walk.urdf)
+    box = visual.geometryObjects[visual.getGeometryId("hat_0")].geometry
+    half = np.array(box.halfSide)
+    geom = _objects(build_scene(walk))["/meshcat/gaitdyn/model/root/hat_0"]["geometries"][0]
+    v = _f32(geom["data"]["attributes"]["position"]["array"]).reshape(-1, 3)  # the box's own frame
+    inside = np.all(np.abs(v) <= half + 1e-5, axis=1)
+    right, left = v[~inside & (v[:, 2] > half[2])], v[~inside & (v[:, 2] < -half[2])]
+    assert len(right) > 100 and len(left) > 100  # an arm on either side of the trunk box
+    assert right[:, 2].max() == pytest.approx(-left[:, 2].min(), abs=0.01)  # symmetric
+    for arm in (right, left):
+        top, bottom = arm[:, 1].max(), arm[:, 1].min()
+        assert top <= half[1] + 1e-5  # hung from the shoulders, not above them
+        assert top - bottom > half[1]  # longer than half the trunk: down past the waist
+
+
+def test_cycles_travel_with_the_trajectory(walk, tmp_path):
+    """Events the pipeline found (not the plates' contacts) reach the page's readout, on its clock."""
+    t0 = 2.5
+    shifted = Trajectory(walk.urdf, walk.time + t0, walk.q, walk.forces, walk.cops,
+                         cycles={"Left": [(t0 + 0.1, t0 + 0.9)], "right": [[t0 + 0.3, t0 + 1.0]]})
+    shifted.save(tmp_path / "t.npz")
+    back = Trajectory.load(tmp_path / "t.npz")
+    scene = build_scene(back)
+    assert scene.cycles == [("right", pytest.approx(0.3), pytest.approx(1.0)), ("left", pytest.approx(0.1),
+                                                                                 pytest.approx(0.9))]
+    with pytest.raises(InputShapeError, match="end > start"):
+        Trajectory(walk.urdf, walk.time, walk.q, cycles={"right": [(1.0, 0.5)]})
+
+
+def test_legend_lists_what_is_drawn(walk):
+    assert "arrow = ground reaction force" in html(walk) and "centre of mass" in html(walk)
+    swing = compass_swing(duration=0.5, rate=20.0)
+    assert not swing.forces
+    page = html(swing, com=False)
+    assert "ground reaction force" not in page and "centre of mass" not in page

@@ -7,6 +7,7 @@ import dataclasses
 import sys
 from pathlib import Path
 
+from gaitdyn.commands._args import input_file, nonnegative_float, output_folder, positive_float
 from gaitdyn.errors import SubjectParameterError
 from gaitdyn.io import OutputError, output_dir
 from gaitdyn.moments.options import MODELS, MomentsOptions, read_settings
@@ -24,25 +25,30 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "gaitdyn moments --settings results/settings.json -o again/  |  "
         "gaitdyn moments --ik ik.mot --grf grf.mot --urdf model.urdf --mass 72.6 -o results/",
     )
-    p.add_argument("trial", nargs="?", help="motion-capture file: C3D (markers and force plates) or TRC")
-    p.add_argument("--settings", help="a result's settings.json: rerun it (its input, unless a trial is given; "
+    p.add_argument("trial", nargs="?", type=input_file,
+                   help="motion-capture file: C3D (markers and force plates) or TRC")
+    p.add_argument("--settings", type=input_file,
+                   help="a result's settings.json: rerun it (its input, unless a trial is given; "
                    "options given here override it)")
-    p.add_argument("--ik", help="OpenSim coordinates (.mot) of a gaitdyn body7 model (with --grf, --urdf)")
-    p.add_argument("--grf", help="OpenSim ground reactions (.mot)")
-    p.add_argument("--urdf", help="the body7 URDF the --ik coordinates belong to")
-    p.add_argument("--height", type=float, help="stature in m (default: the file's PROCESSING:Height)")
-    p.add_argument("--mass", type=float, help="body mass in kg (default: the file's, else estimated from the plates)")
+    p.add_argument("--ik", type=input_file,
+                   help="OpenSim coordinates (.mot) of a gaitdyn body7 model (with --grf, --urdf)")
+    p.add_argument("--grf", type=input_file, help="OpenSim ground reactions (.mot)")
+    p.add_argument("--urdf", type=input_file, help="the body7 URDF the --ik coordinates belong to")
+    p.add_argument("--height", type=positive_float, help="stature in m (default: the file's PROCESSING:Height)")
+    p.add_argument("--mass", type=positive_float,
+                   help="body mass in kg (default: the file's, else estimated from the plates)")
     p.add_argument("--sex", help=f"male or female (default {_DEFAULTS['sex']})")
     p.add_argument("--table", help=f"de_leva or dempster (default {_DEFAULTS['table']})")
     p.add_argument("--model", help=f"{' or '.join(MODELS)} (default {_DEFAULTS['model']})")
     p.add_argument("--markers", help="marker-set preset (plug-in-gait, cgm2, winter) or a JSON map")
     p.add_argument("--side", help=f"right, left or both (default {_DEFAULTS['side']})")
-    p.add_argument("--cutoff", type=float,
+    p.add_argument("--cutoff", type=positive_float,
                    help=f"low-pass cutoff for markers and forces, Hz (default {_DEFAULTS['cutoff']:g})")
-    p.add_argument("--max-gap", type=float, help=f"longest marker gap to fill, s (default {_DEFAULTS['max_gap']:g})")
+    p.add_argument("--max-gap", type=nonnegative_float,
+                   help=f"longest marker gap to fill, s (default {_DEFAULTS['max_gap']:g})")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--replay", action="store_true", help="also write replay.html (3-D replay in the browser)")
-    p.add_argument("-o", "--output", required=True, help="output folder (created or replaced)")
+    p.add_argument("-o", "--output", type=output_folder, required=True, help="output folder (created or replaced)")
     return p
 
 
