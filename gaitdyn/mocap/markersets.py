@@ -212,10 +212,11 @@ def pelvis_frame(markers, ms: MarkerSet | None = None):
         )
     origin = 0.5 * (lasi + rasi)
     z = rasi - lasi
-    z /= np.linalg.norm(z, axis=-1, keepdims=True)
-    a = origin - back
-    x = a - np.sum(a * z, axis=-1, keepdims=True) * z
-    x /= np.linalg.norm(x, axis=-1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):  # coincident markers (a damaged frame): NaN, missing
+        z /= np.linalg.norm(z, axis=-1, keepdims=True)
+        a = origin - back
+        x = a - np.sum(a * z, axis=-1, keepdims=True) * z
+        x /= np.linalg.norm(x, axis=-1, keepdims=True)
     y = np.cross(z, x)
     return origin, np.stack([x, y, z], axis=-2), np.linalg.norm(rasi - lasi, axis=-1), \
         np.linalg.norm(origin - back, axis=-1)
