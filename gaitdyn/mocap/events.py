@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import find_peaks
 
-from gaitdyn.errors import InputShapeError, NoGaitCycleError
+from gaitdyn.errors import InputShapeError, MissingMarkerError, NoGaitCycleError
+from gaitdyn.mocap import markersets
 from gaitdyn.mocap.trial import Event
 
 __all__ = ["plate_events", "zeni_events", "gait_cycles", "normalise_cycle", "cycles_mean_sd"]
@@ -28,8 +29,9 @@ def plate_events(trial, *, threshold=20.0, feet=None, min_contact=0.1):
     """Foot strikes and foot offs where a plate's vertical force crosses ``threshold`` (N).
 
     Contacts already running at the first frame, or still running at the last, give only the
-    event that is seen. The foot is the side whose ``feet`` marker (default the detected marker
-    set's heels) is nearest the mean centre of pressure during the contact; 'General' when no
+    event that is seen. The foot is the side whose ``feet`` marker (default a foot marker of the
+    detected marker set, :func:`~gaitdyn.mocap.markersets.foot_labels`) is nearest the mean
+    centre of pressure during the contact; 'General' when no
     foot marker is available.
 
     Parameters
@@ -53,13 +55,10 @@ def plate_events(trial, *, threshold=20.0, feet=None, min_contact=0.1):
     ['Foot Strike', 'Foot Off']
     """
     if feet is None:
-        feet = {}
-        for side, cands in (("Left", ("LHEE", "LANK", "LTOE")), ("Right", ("RHEE", "RANK",
-                                                                          "RTOE"))):
-            for c in cands:
-                if c in trial.markers:
-                    feet[side] = c
-                    break
+        try:
+            feet = markersets.foot_labels(markersets.detect_markerset(trial.markers), trial.markers)
+        except MissingMarkerError:
+            feet = {}
     t = trial.time
     events = []
     for p in trial.forceplates:

@@ -11,12 +11,10 @@ import re
 
 import numpy as np
 
-from gaitdyn.errors import InputShapeError
+from gaitdyn.errors import InputShapeError, MissingMarkerError
+from gaitdyn.mocap import markersets
 
-__all__ = ["PELVIS_MARKERS", "parse_mapping", "lab_to_isb", "apply_rotation"]
-
-#: Markers whose mean tracks the progression of the pelvis, first present ones are used.
-PELVIS_MARKERS = ("LASI", "RASI", "LPSI", "RPSI", "SACR", "VSAC", "RIGHT HIP", "RIB CAGE")
+__all__ = ["parse_mapping", "lab_to_isb", "apply_rotation"]
 _AXES = {"x": 0, "y": 1, "z": 2}
 _ISB = {"X": 0, "Y": 1, "Z": 2}
 
@@ -130,8 +128,8 @@ def lab_to_isb(trial=None, mapping=None, *, markers=None, snap=True):
     mapping : str or array_like, optional
         Explicit mapping (see :func:`parse_mapping`); when given, nothing is detected.
     markers : list of str, optional
-        Markers whose mean progression defines forward (default :data:`PELVIS_MARKERS` present
-        in the trial, else all markers).
+        Markers whose mean progression defines forward (default the pelvis markers of the
+        trial's marker set, :func:`~gaitdyn.mocap.markersets.detect_markerset`, else all markers).
     snap : bool, optional
         Snap the walking direction to the nearest lab axis (default True); otherwise use the
         exact horizontal progression direction.
@@ -168,9 +166,13 @@ def lab_to_isb(trial=None, mapping=None, *, markers=None, snap=True):
         raise InputShapeError("lab_to_isb needs a trial or an explicit mapping")
     up, why_up = _vertical(trial)
     mk = trial.markers
+    try:
+        ms = markersets.detect_markerset(mk)
+        pelvis = markersets.pelvis_labels(ms, mk)
+        feet = list(markersets.foot_labels(ms, mk).values())
+    except MissingMarkerError:
+        pelvis, feet = [], []
     if up is None:
-        feet = [m for m in mk if re.search(r"HEE|TOE|ANK|HEEL|MT5", m)]
-        pelvis = [m for m in PELVIS_MARKERS if m in mk]
         if not feet or not pelvis:
             raise InputShapeError(
                 "no loaded force plate and no pelvis/foot markers to find the vertical; "
@@ -185,7 +187,7 @@ def lab_to_isb(trial=None, mapping=None, *, markers=None, snap=True):
                     np.concatenate([mk[m] for m in feet]), axis=0)
         up = _snap(d)
         why_up = f"vertical: lab {_axis_name(up)}, from the feet markers up to the pelvis markers"
-    horiz, names, dist = _progression(mk, markers or PELVIS_MARKERS, up)
+    horiz, names, dist = _progression(mk, markers or pelvis, up)
     fwd = _snap(horiz) if snap else horiz / np.linalg.norm(horiz)
     rot = np.array([fwd, up, np.cross(fwd, up)])
     rot[np.abs(rot) < 1e-15] = 0.0
