@@ -15,7 +15,7 @@ from gaitdyn import __version__
 from gaitdyn.errors import GaitdynError
 
 #: Subcommand modules in gaitdyn.commands, in the order ``gaitdyn --help`` lists them.
-COMMANDS = ("model", "moments", "passive", "replay", "demo")
+COMMANDS = ("model", "moments", "markers", "passive", "replay", "demo")
 
 
 def build_parser() -> argparse.ArgumentParser:

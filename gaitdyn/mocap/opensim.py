@@ -216,7 +216,7 @@ def read_trc(path):
         raise FileFormatError(f"{path}: cannot be read as text ({exc})") from exc
     if len(lines) < 5 or not lines[0].startswith("PathFileType"):
         raise FileFormatError(f"{path}: not a TRC file (first line must start with PathFileType)")
-    keys, vals = lines[1].split("\t"), lines[2].split("\t")
+    keys, vals = lines[1].split(), lines[2].split()  # OpenSim's own files pad with double tabs
     header = {}
     for k, v in zip(keys, vals, strict=False):
         k, v = k.strip(), v.strip()
