@@ -16,6 +16,24 @@ from gaitdyn.errors import ModelError
 _DECL = re.compile(r"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
 
 
+def parse_untrusted_xml(text: str, what: str, error=ModelError) -> ET.Element:
+    """Parse XML that may not declare a DOCTYPE or ENTITY (no external entities, no expansion bombs).
+
+    ``what`` names the document in the messages; ``error`` is the exception raised.
+
+    Examples
+    --------
+    >>> parse_untrusted_xml("<a><b/></a>", "settings").tag
+    'a'
+    """
+    if _DECL.search(text):
+        raise error(f"{what} refused: it declares a DOCTYPE or ENTITY (external entities are not allowed)")
+    try:
+        return ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise error(f"{what} is not well-formed XML: {exc}") from exc
+
+
 def check_urdf_text(text: str) -> str:
     """Return ``text`` unchanged if it is a URDF gaitdyn may parse; raise ``ModelError`` if not.
 
@@ -28,12 +46,7 @@ def check_urdf_text(text: str) -> str:
     ...
     gaitdyn.errors.ModelError: URDF refused: it declares a DOCTYPE or ENTITY (external entities are not allowed)
     """
-    if _DECL.search(text):
-        raise ModelError("URDF refused: it declares a DOCTYPE or ENTITY (external entities are not allowed)")
-    try:
-        root = ET.fromstring(text)
-    except ET.ParseError as exc:
-        raise ModelError(f"URDF is not well-formed XML: {exc}") from exc
+    root = parse_untrusted_xml(text, "URDF")
     if root.tag != "robot":
         raise ModelError(f"URDF root element must be <robot>, got <{root.tag}>")
     for mesh in root.iter("mesh"):

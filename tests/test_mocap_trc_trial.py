@@ -1,0 +1,69 @@
+"""OpenSim TRC + ground-reaction files, at their own rates, read into one trial."""
+
+import numpy as np
+import pytest
+from conftest import shared_path
+
+from gaitdyn.errors import FileFormatError, InputShapeError
+from gaitdyn.mocap.opensim import read_sto
+from gaitdyn.mocap.trc_trial import external_loads, ground_forces, read_trc_grf
+
+
+def files():
+    d = ("data", "opensim_rajagopal")
+    return (shared_path(*d, "motion_capture_walk.trc"), shared_path(*d, "grf_walk.mot"),
+            shared_path(*d, "grf_walk.xml"))
+
+
+def test_external_loads_and_column_names_agree_on_the_feet():
+    trc, grf, xml = files()
+    assert [(d["body"], d["side"]) for d in external_loads(xml)] == [("calcn_r", "Right"), ("calcn_l", "Left")]
+    by_xml = ground_forces(grf, loads=xml)
+    by_name = ground_forces(grf)
+    assert [g.side for g in by_xml] == [g.side for g in by_name] == ["Right", "Left"]
+    for a, b in zip(by_xml, by_name, strict=True):
+        assert np.array_equal(a.force, b.force) and np.array_equal(a.torque, b.torque)
+
+
+def test_unfiltered_forces_are_the_file_samples_at_the_marker_times():
+    trc, grf, xml = files()
+    trial, sides = read_trc_grf(trc, grf, loads=xml)
+    table = read_sto(grf)
+    assert trial.n_frames == 238 and len(table.time) == 4778  # 100 Hz markers, 2000 Hz forces
+    idx = np.searchsorted(table.time, trial.time - 1e-9)
+    assert np.allclose(table.time[idx], trial.time, atol=1e-9)
+    for plate, side in zip(trial.forceplates, sides, strict=True):
+        s = side[0].lower()
+        raw = np.column_stack([table.column(f"ground_force_{s}_v{a}") for a in "xyz"])[idx]
+        assert np.allclose(plate.force, raw, atol=1e-9)
+
+
+def test_centre_of_pressure_lies_under_its_foot_and_the_filter_keeps_the_impulse():
+    trc, grf, xml = files()
+    trial, sides = read_trc_grf(trc, grf, loads=xml, cutoff=6.0)
+    raw, _ = read_trc_grf(trc, grf, loads=xml)
+    for plate, rawp, side in zip(trial.forceplates, raw.forceplates, sides, strict=True):
+        stance = plate.loaded & (plate.vertical_force > 200)
+        heel, toe = (trial.markers[f"{side[0]}.{m}"][stance] for m in ("Heel", "Toe"))
+        x = plate.cop[stance, 0]
+        assert np.mean((x > heel[:, 0] - 0.03) & (x < toe[:, 0] + 0.03)) > 0.95
+        # a zero-lag low-pass filter keeps the vertical impulse (Newton: the momentum change)
+        dt = 1 / trial.point_rate
+        assert np.sum(plate.vertical_force) * dt == pytest.approx(np.sum(rawp.vertical_force) * dt, rel=0.01)
+
+
+def test_refusals_name_the_problem(tmp_path):
+    trc, grf, xml = files()
+    bad = tmp_path / "bad.xml"
+    bad.write_text('<!DOCTYPE x [<!ENTITY e SYSTEM "file:///etc/passwd">]><OpenSimDocument>&e;</OpenSimDocument>')
+    with pytest.raises(FileFormatError, match="DOCTYPE"):
+        external_loads(bad)
+    wrong = tmp_path / "wrong.xml"
+    wrong.write_text(xml.read_text().replace("ground_force_r_v", "force_right_v"))
+    with pytest.raises(FileFormatError, match="force_right_vx"):
+        ground_forces(grf, loads=wrong)
+    short = tmp_path / "short.mot"
+    lines = grf.read_text().splitlines()
+    short.write_text("\n".join(lines[:2000]).replace("nRows=4778", "nRows=1993") + "\n")
+    with pytest.raises(InputShapeError, match="same trial"):
+        read_trc_grf(trc, short)
