@@ -1,0 +1,146 @@
+"""The 3-D point and analog data section of a C3D file, read with numpy in one pass.
+
+ezc3d reads the parameters; this module reads the data block they describe, as the C3D standard
+lays it out (c3d.org, *The C3D File Format User Guide*, "The 3D Point and Analog Data Section"):
+from block POINT:DATA_START, frame after frame, POINT:USED points of four words (X, Y, Z and the
+residual/camera word) followed by ``ratio × ANALOG:USED`` analog samples; words are 16-bit
+integers when POINT:SCALE > 0 (positions × POINT:SCALE) and 32-bit floats when it is negative
+(positions as stored); the processor type in the parameter section's 4th byte (84 Intel, 85 DEC,
+86 MIPS) gives the byte order and float format (a DEC float is the IEEE single with its 16-bit
+halves swapped, times 4).
+
+- A point whose residual word is negative is missing (NaN), as in ezc3d; so is one stored as
+  exactly (0, 0, 0), which is how some exporters (Qualisys) write an unseen marker.
+- Analog values are ``(raw − ANALOG:OFFSET) · ANALOG:SCALE · ANALOG:GEN_SCALE`` (ANALOG:FORMAT
+  ``UNSIGNED`` reads the integers as unsigned).
+- The frame count: the header's 16-bit frame fields, or, past 65,535 frames, TRIAL:
+  ACTUAL_START_FIELD / ACTUAL_END_FIELD (two 16-bit words, low first), as the C3D manual has it;
+  a file shorter than that is an error, never a silently shorter trial.
+"""
+
+from __future__ import annotations
+
+import struct
+from pathlib import Path
+
+import numpy as np
+
+from gaitdyn.errors import FileFormatError
+
+__all__ = ["read_block", "frame_count"]
+
+
+def _value(params, group, name, default=None):
+    try:
+        return params[group][name]["value"]
+    except (KeyError, TypeError):
+        return default
+
+
+def _scalar(params, group, name, default):
+    v = np.ravel(np.asarray(_value(params, group, name, [default]), float))
+    return float(v[0]) if v.size else float(default)
+
+
+def _field(params, name):
+    v = np.ravel(np.asarray(_value(params, "TRIAL", name, []), float)).astype(np.int64)
+    if v.size == 0:
+        return None
+    return int(v[0] & 0xFFFF) + (int(v[1] & 0xFFFF) << 16 if v.size > 1 else 0)
+
+
+def frame_count(path, params) -> tuple[int, int]:
+    """``(first_frame, n_frames)`` from the header, or TRIAL fields when the trial is longer.
+
+    ``first_frame`` is 1-based, as the header stores it.
+    """
+    with open(path, "rb") as fh:
+        head = fh.read(512)
+        fh.seek(max(head[0] - 1, 0) * 512)
+        proc = fh.read(4)
+    endian = ">" if len(proc) == 4 and proc[3] == 86 else "<"
+    first, last = struct.unpack(endian + "HH", head[6:10])
+    start, end = _field(params, "ACTUAL_START_FIELD"), _field(params, "ACTUAL_END_FIELD")
+    if start is not None and end is not None and end > last:
+        first, last = start, end
+    return first, last - first + 1
+
+
+def _words(buf: bytes, kind: str, proc: int, count: int):
+    if kind == "f":
+        if proc == 85:  # DEC: swap the 16-bit halves, then /4
+            raw = np.frombuffer(buf, "<u2", count * 2).reshape(-1, 2)[:, ::-1].copy()
+            return raw.view("<f4").ravel().astype(float) / 4.0
+        return np.frombuffer(buf, (">" if proc == 86 else "<") + "f4", count).astype(float)
+    return np.frombuffer(buf, (">" if proc == 86 else "<") + kind, count).astype(float)
+
+
+def read_block(path, params):
+    """Points and analogs of a C3D file's data section.
+
+    Parameters
+    ----------
+    path : str or Path
+    params : dict
+        The file's parameters as ezc3d gives them (``c3d['parameters']``).
+
+    Returns
+    -------
+    points : ndarray, shape (n_frames, POINT:USED, 3)
+        Positions in POINT:UNITS, NaN where missing.
+    analogs : ndarray, shape (ANALOG:USED, n_frames × ratio)
+        Analog values in ANALOG:UNITS.
+    first_frame : int
+        1-based first frame (the header's).
+
+    Raises
+    ------
+    FileFormatError
+        The file is shorter than its parameters describe.
+
+    Examples
+    --------
+    >>> points, analogs, first = read_block("walk.c3d", ezc3d.c3d("walk.c3d")["parameters"])  # doctest: +SKIP
+    """
+    path = Path(path)
+    with open(path, "rb") as fh:
+        head = fh.read(512)
+        fh.seek(max(head[0] - 1, 0) * 512)
+        proc = fh.read(4)[3]
+    first, n = frame_count(path, params)
+    n_points = int(_scalar(params, "POINT", "USED", 0))
+    n_analog = int(_scalar(params, "ANALOG", "USED", 0))
+    point_rate = _scalar(params, "POINT", "RATE", 0.0)
+    analog_rate = _scalar(params, "ANALOG", "RATE", 0.0)
+    ratio = int(round(analog_rate / point_rate)) if n_analog and point_rate > 0 else 0
+    scale = _scalar(params, "POINT", "SCALE", -1.0)
+    unsigned = str((_value(params, "ANALOG", "FORMAT", ["SIGNED"]) or ["SIGNED"])[0]).strip().upper() == "UNSIGNED"
+    kind, size = ("f", 4) if scale < 0 else ("i2", 2)
+    per_frame = 4 * n_points + ratio * n_analog
+    start = (int(_scalar(params, "POINT", "DATA_START", 0)) - 1) * 512
+    need = start + n * per_frame * size
+    if path.stat().st_size < need:
+        raise FileFormatError(f"{path}: truncated: {path.stat().st_size} bytes, but its parameters describe {n} "
+                              f"frames needing {need} bytes; re-export or re-copy the file")
+    with open(path, "rb") as fh:
+        fh.seek(start)
+        buf = fh.read(n * per_frame * size)
+    if kind == "i2" and unsigned and n_analog:
+        pts_raw = _words(buf, "i2", proc, n * per_frame).reshape(n, per_frame)
+        an_raw = _words(buf, "u2", proc, n * per_frame).reshape(n, per_frame)[:, 4 * n_points:]
+    else:
+        pts_raw = _words(buf, kind, proc, n * per_frame).reshape(n, per_frame)
+        an_raw = pts_raw[:, 4 * n_points:]
+    pts = pts_raw[:, :4 * n_points].reshape(n, n_points, 4)
+    xyz = pts[..., :3] * (abs(scale) if kind == "i2" else 1.0)
+    missing = (pts[..., 3] < 0) | (pts[..., :3] == 0).all(axis=2)
+    xyz[missing] = np.nan
+    analogs = an_raw.reshape(n * ratio, n_analog).T if n_analog else np.zeros((0, n * ratio))
+    if n_analog:
+        def per_channel(name, default):
+            v = np.ravel(np.asarray(_value(params, "ANALOG", name, []), float))
+            return np.concatenate([v, np.full(max(n_analog - v.size, 0), default)])[:n_analog]
+
+        gen = _scalar(params, "ANALOG", "GEN_SCALE", 1.0)
+        analogs = (analogs - per_channel("OFFSET", 0.0)[:, None]) * (per_channel("SCALE", 1.0) * gen)[:, None]
+    return xyz, analogs, first

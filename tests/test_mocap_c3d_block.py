@@ -1,0 +1,55 @@
+"""The numpy reader of the C3D data section against ezc3d, and trials past 65,535 frames."""
+
+import ezc3d
+import numpy as np
+import pytest
+from conftest import shared_path
+
+from gaitdyn.errors import FileFormatError
+from gaitdyn.mocap.c3d_block import frame_count, read_block
+
+FILES = ["c3dorg_sample00_MotionAnalysis_Walk1.c3d", "c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d",
+         "c3dorg_sample10_TYPE-2a.c3d", "c3dorg_sample10_TYPE-4a.c3d", "c3dorg_sample26_Capture0002.c3d",
+         "c3dorg_sample26_Walking_Hybrid_2.c3d", "demotuBMC_Gait.c3d", "ezc3dTestFiles_BTS.c3d",
+         "ezc3dTestFiles_FP_Type1.c3d"]  # Intel and DEC processors, float and integer storage
+
+
+@pytest.mark.parametrize("name", FILES)
+def test_block_equals_ezc3d(name):
+    path = shared_path("data", "c3d", name)
+    c = ezc3d.c3d(str(path))
+    xyz, analogs, first = read_block(path, c["parameters"])
+    ref = c["data"]["points"][:3].transpose(2, 1, 0)
+    ref = np.where((ref == 0).all(axis=2)[..., None], np.nan, ref)  # (0, 0, 0): an unseen marker
+    assert xyz.shape == ref.shape and first == c["header"]["points"]["first_frame"] + 1
+    assert np.allclose(xyz, ref, rtol=1e-6, atol=1e-9, equal_nan=True)
+    assert np.allclose(analogs, c["data"]["analogs"][0], rtol=1e-6, atol=1e-9)
+
+
+def write_long(path, n):
+    c = ezc3d.c3d()
+    c["parameters"]["POINT"]["RATE"]["value"] = [100.0]
+    c["parameters"]["POINT"]["LABELS"]["value"] = ("A", "B")
+    pts = np.ones((4, 2, n))
+    pts[0, 0] = np.arange(n)
+    pts[3] = 0.0
+    c["data"]["points"] = pts
+    c.add_parameter("TRIAL", "ACTUAL_START_FIELD", [1, 0])
+    c.add_parameter("TRIAL", "ACTUAL_END_FIELD", [n & 0xFFFF, n >> 16])
+    c.write(str(path))
+
+
+def test_a_70000_frame_trial_is_read_whole(tmp_path):
+    path = tmp_path / "long.c3d"
+    write_long(path, 70_000)
+    c = ezc3d.c3d(str(path))
+    assert c["data"]["points"].shape[2] == 65_535  # ezc3d stops at the 16-bit header count
+    assert frame_count(path, c["parameters"]) == (1, 70_000)
+    xyz, _, _ = read_block(path, c["parameters"])
+    assert xyz.shape == (70_000, 2, 3)
+    assert np.array_equal(xyz[:, 0, 0], np.arange(70_000.0))
+    # a copy cut short is refused, not read as a shorter trial
+    short = tmp_path / "short.c3d"
+    short.write_bytes(path.read_bytes()[:-4000])
+    with pytest.raises(FileFormatError, match="truncated"):
+        read_block(short, c["parameters"])
