@@ -9,7 +9,10 @@ from gaitdyn.errors import InputShapeError, MissingMarkerError, NoGaitCycleError
 from gaitdyn.mocap import markersets
 from gaitdyn.mocap.trial import Event
 
-__all__ = ["plate_events", "zeni_events", "gait_cycles", "normalise_cycle", "cycles_mean_sd"]
+__all__ = ["plate_events", "zeni_events", "gait_cycles", "stride_outliers", "normalise_cycle", "cycles_mean_sd"]
+
+#: A cycle whose duration is off the trial's median stride by more than this fraction is flagged.
+STRIDE_TOLERANCE = 0.10
 
 
 def _crossings(t, f, threshold):
@@ -163,6 +166,27 @@ def gait_cycles(events, side):
             "plate_events or zeni_events, or check the side name"
         )
     return list(zip(strikes[:-1], strikes[1:], strict=True))
+
+
+def stride_outliers(cycles, *, tolerance=STRIDE_TOLERANCE):
+    """Which cycles last more than ``tolerance`` (a fraction) off the median stride of all of them.
+
+    ``cycles`` are ``(start, end)`` pairs of any sides (the median is the trial's stride time).
+    A missed or early event makes a cycle too short or too long; such cycles are left out of the
+    means by the moments pipeline, with a line saying so.
+
+    Examples
+    --------
+    >>> stride_outliers([(0.0, 1.1), (1.1, 2.2), (2.2, 3.2), (0.5, 1.52)])
+    [False, False, False, False]
+    >>> stride_outliers([(0.0, 1.1), (1.1, 2.2), (2.2, 3.2), (0.5, 1.4)])  # 0.90 s: 14 % under 1.05 s
+    [False, False, False, True]
+    """
+    durations = np.array([b - a for a, b in cycles], float)
+    if durations.size == 0:
+        return []
+    median = np.median(durations)
+    return [bool(v) for v in np.abs(durations - median) > tolerance * median]
 
 
 def normalise_cycle(time, x, /, start, end, *, n=101):
