@@ -6,7 +6,7 @@ import pytest
 from conftest import shared_path
 
 from gaitdyn.errors import FileFormatError
-from gaitdyn.mocap.c3d_block import frame_count, read_block
+from gaitdyn.mocap.c3d_block import frame_count, read_block, read_parameters
 
 FILES = ["c3dorg_sample00_MotionAnalysis_Walk1.c3d", "c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d",
          "c3dorg_sample10_TYPE-2a.c3d", "c3dorg_sample10_TYPE-4a.c3d", "c3dorg_sample26_Capture0002.c3d",
@@ -53,3 +53,30 @@ def test_a_70000_frame_trial_is_read_whole(tmp_path):
     short.write_bytes(path.read_bytes()[:-4000])
     with pytest.raises(FileFormatError, match="truncated"):
         read_block(short, c["parameters"])
+
+
+@pytest.mark.parametrize("name", FILES)
+def test_parameters_equal_ezc3d(name):
+    path = shared_path("data", "c3d", name)
+    ref = ezc3d.c3d(str(path))["parameters"]
+    ours = read_parameters(path)
+    compared = 0
+    for group, params in ref.items():
+        if not isinstance(params, dict):
+            continue
+        for key, entry in params.items():
+            if not isinstance(entry, dict) or "value" not in entry or key == "__METADATA__":
+                continue
+            value = entry["value"]
+            if key not in ours.get(group, {}):  # ezc3d adds empty defaults (ANALOG:FORMAT, BITS, ...)
+                assert np.size(value) == 0, (group, key)
+                continue
+            mine = ours[group][key]["value"]
+            if isinstance(value, list):
+                assert mine == [str(s) for s in value], (group, key)
+            else:
+                assert np.shape(mine) == np.shape(value) and np.allclose(mine, value, equal_nan=True), (group, key)
+            compared += 1
+    assert compared > 20
+    xyz, analogs, _ = read_block(path, ours)  # the block read from our own parameters
+    assert xyz.shape[0] == ezc3d.c3d(str(path))["data"]["points"].shape[2]

@@ -27,7 +27,9 @@ import numpy as np
 
 from gaitdyn.errors import FileFormatError
 
-__all__ = ["read_block", "frame_count"]
+__all__ = ["read_block", "read_parameters", "frame_count"]
+
+_TYPES = {1: "i1", 2: "i2", 4: "f4"}
 
 
 def _value(params, group, name, default=None):
@@ -73,6 +75,78 @@ def _words(buf: bytes, kind: str, proc: int, count: int):
             return raw.view("<f4").ravel().astype(float) / 4.0
         return np.frombuffer(buf, (">" if proc == 86 else "<") + "f4", count).astype(float)
     return np.frombuffer(buf, (">" if proc == 86 else "<") + kind, count).astype(float)
+
+
+def _numbers(buf: bytes, kind: str, proc: int, count: int):
+    if kind == "i1":
+        return np.frombuffer(buf, "i1", count).astype(np.int64)
+    out = _words(buf, "f" if kind == "f4" else kind, proc, count)
+    return out if kind == "f4" else out.astype(np.int64)
+
+
+def read_parameters(path) -> dict:
+    """The parameter section of a C3D file, as ``{GROUP: {NAME: {'value': ..., 'type': ...}}}``.
+
+    Values are laid out as ezc3d gives them: numbers as arrays of the parameter's dimensions
+    (first index fastest, Fortran order), characters as a list of strings (the first dimension
+    is the string length, trailing blanks removed), a scalar as a 1-element array.
+
+    Raises
+    ------
+    FileFormatError
+        Not a C3D file, or a parameter section that runs past the end of the file.
+
+    Examples
+    --------
+    >>> read_parameters("walk.c3d")["POINT"]["RATE"]["value"]  # doctest: +SKIP
+    array([100.])
+    """
+    path = Path(path)
+    data = path.read_bytes()
+    if len(data) < 512 or data[1] != 0x50:
+        raise FileFormatError(f"{path}: not a C3D file (byte 2 of the header is not 0x50)")
+    start = (data[0] - 1) * 512
+    if len(data) < start + 4:
+        raise FileFormatError(f"{path}: the parameter section lies past the end of the file")
+    proc = data[start + 3]
+    i2 = ">i2" if proc == 86 else "<i2"
+    groups, names, pos = {}, {}, start + 4
+    pending = []
+    try:
+        while True:
+            nchar, gid = (int(v) for v in np.frombuffer(data, "i1", 2, pos))
+            if nchar == 0:
+                break
+            name = data[pos + 2:pos + 2 + abs(nchar)].decode("latin-1").strip()
+            off = q = pos + 2 + abs(nchar)
+            step = int(np.frombuffer(data, i2, 1, off)[0])
+            if gid < 0:
+                names[-gid] = name
+                groups.setdefault(name, {})
+            else:
+                ptype, ndims = int(np.frombuffer(data, "i1", 1, q + 2)[0]), int(data[q + 3])
+                dims = [int(d) for d in data[q + 4:q + 4 + ndims]]
+                q += 4 + ndims
+                if ptype == -1:
+                    width = dims[0] if dims else 1
+                    count = int(np.prod(dims[1:])) if ndims > 1 else 1
+                    text = data[q:q + width * count].decode("latin-1")
+                    value = [text[k * width:(k + 1) * width].rstrip(" \x00") for k in range(count)]
+                    if ndims <= 1:
+                        value = value[:1]
+                else:
+                    count = int(np.prod(dims)) if ndims else 1
+                    value = _numbers(data[q:q + count * abs(ptype)], _TYPES[abs(ptype)], proc, count)
+                    value = value.reshape(dims, order="F") if ndims else value.reshape(1)
+                pending.append((gid, name, {"value": value, "type": ptype}))
+            if step == 0:
+                break
+            pos = off + step
+    except (ValueError, IndexError, KeyError) as exc:
+        raise FileFormatError(f"{path}: the parameter section cannot be read ({exc})") from exc
+    for gid, name, entry in pending:
+        groups.setdefault(names.get(gid, f"GROUP{gid}"), {})[name] = entry
+    return groups
 
 
 def read_block(path, params):
