@@ -34,6 +34,7 @@ A user map is JSON with the same fields::
 
 from __future__ import annotations
 
+import functools
 import json
 import re
 from dataclasses import dataclass, field
@@ -54,6 +55,7 @@ LANDMARKS = ("hip", "knee", "ankle", "heel", "toe")
 _SIDE_LETTER = {"Right": "R", "Left": "L"}
 
 
+@functools.lru_cache(maxsize=4096)
 def normalise_label(label) -> str:
     """A label as matched: no subject prefix, lower case, no spaces, dots, underscores, hyphens.
 
