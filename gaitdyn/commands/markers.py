@@ -59,16 +59,14 @@ def file_labels(path) -> list[str]:
         from gaitdyn.mocap.opensim import read_trc
 
         return list(read_trc(path)[0])
-    import ezc3d
-
     from gaitdyn.mocap.c3d import unique_labels
+    from gaitdyn.mocap.c3d_block import read_parameters
 
     if not path.is_file():
         raise FileFormatError(f"{path}: no such file; give a .c3d or .trc file")
-    try:
-        point = ezc3d.c3d(str(path))["parameters"]["POINT"]
-    except Exception as exc:  # ezc3d raises RuntimeError/OSError/ValueError
-        raise FileFormatError(f"{path}: cannot be read as C3D ({exc})") from exc
+    point = read_parameters(path).get("POINT", {})
+    if "USED" not in point:
+        raise FileFormatError(f"{path}: no POINT:USED parameter; not a C3D file gaitdyn can read")
     used = int(np.ravel(point["USED"]["value"])[0])
     labels, k = list(point.get("LABELS", {}).get("value", [])), 2
     while len(labels) < used and f"LABELS{k}" in point:

@@ -102,12 +102,19 @@ def read_parameters(path) -> dict:
     array([100.])
     """
     path = Path(path)
-    data = path.read_bytes()
-    if len(data) < 512 or data[1] != 0x50:
-        raise FileFormatError(f"{path}: not a C3D file (byte 2 of the header is not 0x50)")
-    start = (data[0] - 1) * 512
-    if len(data) < start + 4:
-        raise FileFormatError(f"{path}: the parameter section lies past the end of the file")
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(512)
+            if len(data) < 512 or data[1] != 0x50:
+                raise FileFormatError(f"{path}: not a C3D file (byte 2 of the header is not 0x50)")
+            start = (data[0] - 1) * 512
+            fh.seek(start)
+            data = data[:start].ljust(start, b"\0") + fh.read(4)
+            if len(data) < start + 4:
+                raise FileFormatError(f"{path}: the parameter section lies past the end of the file")
+            data += fh.read(max(data[start + 2], 1) * 512 - 4)  # byte 3: the number of parameter blocks
+    except OSError as exc:
+        raise FileFormatError(f"{path}: cannot be read ({exc})") from exc
     proc = data[start + 3]
     i2 = ">i2" if proc == 86 else "<i2"
     groups, names, pos = {}, {}, start + 4
