@@ -10,12 +10,11 @@ How the forces are read:
   the foot nearest the centre of pressure);
 - forces are in N, points in m, torques (about the point, the free moment) in N·m, in OpenSim's
   ground frame (X forward, Y up, Z right: ISB already), acting ON the body;
-- each force is low-pass filtered at the force file's own rate (``cutoff``; Butterworth,
-  :func:`gaitdyn.mocap.filters.butter`), as its force and its moment about the origin
-  ``p × F + T`` (the point of application jumps when the foot is unloaded; the moment does not),
-  then sampled at the marker times by linear interpolation; the centre of pressure and free
-  moment are computed from the sampled force and moment on the ground plane (Y = the median
-  height of the loaded points).
+- each force is low-pass filtered at the force file's own rate (``cutoff``) by the contact rule of
+  :mod:`gaitdyn.mocap.plate_filter`, as its force and its moment about the origin ``p × F + T``
+  (the point of application jumps when the foot is unloaded; the moment does not), then sampled
+  at the marker times by linear interpolation; the centre of pressure and free moment are computed
+  from the sampled force and moment on the ground plane (Y = the median height of the loaded points).
 
 The XML is untrusted input: it is parsed without DOCTYPE or entities
 (:func:`gaitdyn.models.safe_xml.parse_untrusted_xml`).
@@ -30,8 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from gaitdyn.errors import FileFormatError, InputShapeError
-from gaitdyn.mocap.filters import butter
 from gaitdyn.mocap.opensim import read_sto, read_trc
+from gaitdyn.mocap.plate_filter import filter_wrench
 from gaitdyn.mocap.trial import ForcePlate, Trial, centre_of_pressure
 from gaitdyn.models.safe_xml import parse_untrusted_xml
 
@@ -168,8 +167,8 @@ def _sampled(g: GroundForce, time, cutoff, threshold):
     if len(dt) == 0 or np.any(dt <= 0):
         raise InputShapeError(f"force {g.name}: its time column must increase")
     rate = 1.0 / np.median(dt)
-    if cutoff is not None:
-        f, m = butter(f, rate, cutoff=cutoff), butter(m, rate, cutoff=cutoff)
+    if cutoff is not None:  # the contact rule of gaitdyn.mocap.plate_filter, at the force file's rate
+        f, m, threshold = filter_wrench(f, m, [0.0, 1.0, 0.0], rate, cutoff, threshold)
     if time[0] < g.time[0] - 0.5 / rate or time[-1] > g.time[-1] + 0.5 / rate:
         raise InputShapeError(f"force {g.name} covers {g.time[0]:.3f}-{g.time[-1]:.3f} s, the markers "
                               f"{time[0]:.3f}-{time[-1]:.3f} s; give force and marker files of the same trial")
@@ -177,7 +176,7 @@ def _sampled(g: GroundForce, time, cutoff, threshold):
     ms = np.column_stack([np.interp(time, g.time, m[:, k]) for k in range(3)])
     ground = float(np.median(g.point[loaded, 1])) if loaded.any() else 0.0
     cop, free = centre_of_pressure(fs, ms, np.array([0.0, ground, 0.0]), np.array([0.0, 1.0, 0.0]), threshold)
-    return fs, ms, cop, free
+    return fs, ms, cop, free, threshold
 
 
 def read_trc_grf(trc, grf, *, loads=None, cutoff=None, cop_threshold: float = 20.0):
@@ -216,8 +215,8 @@ def read_trc_grf(trc, grf, *, loads=None, cutoff=None, cop_threshold: float = 20
     rate = float(header.get("DataRate") or 1.0 / np.median(np.diff(time)))
     plates, sides = [], []
     for g in ground_forces(grf, loads=loads):
-        f, m, cop, free = _sampled(g, time, cutoff, cop_threshold)
-        plates.append(ForcePlate(f, m, free, cop, np.full((4, 3), np.nan), np.zeros(3), 0, cop_threshold))
+        f, m, cop, free, threshold = _sampled(g, time, cutoff, cop_threshold)
+        plates.append(ForcePlate(f, m, free, cop, np.full((4, 3), np.nan), np.zeros(3), 0, threshold))
         sides.append(g.side)
     trial = Trial(markers=markers, point_rate=rate, time=time, forceplates=plates, source=Path(trc),
                   lab_to_isb=np.eye(3))

@@ -1,0 +1,74 @@
+"""The contact rule: a plate's load starts and ends smoothly after low-pass filtering.
+
+Rule (used for every plate, C3D or OpenSim force file):
+
+1. the wrench (force and its moment about a fixed point) is set to zero where the raw plate is
+   unloaded (normal force at or below the plate's threshold, 20 N by default): what the plate
+   reads between contacts is noise, and the centre of pressure is meaningless there;
+2. that wrench is low-pass filtered (zero-lag Butterworth, :func:`gaitdyn.mocap.filters.butter`,
+   the same cutoff as the markers);
+3. the filtered wrench is applied wherever its normal force exceeds ``floor`` (default 5 % of the
+   threshold, 1 N) and is zero elsewhere.
+
+So the load rises from zero before the plate's strike event and returns to zero after its foot
+off, over the filter's response (about ``1 / (2 cutoff)``: 80 ms at 6 Hz), instead of being
+switched on at the threshold: at 6 Hz a switch at 20 N raw made the filtered force jump by 46-63 N
+and the hip moment by about 0.2 N m/kg at heel strike. The step left at ``floor`` is at most
+``floor`` newtons. The impulse of the contact is kept (a zero-lag filter keeps the integral).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gaitdyn.mocap.filters import butter
+
+__all__ = ["FLOOR_FRACTION", "filter_wrench"]
+
+#: The filtered load is applied where its normal force exceeds this fraction of the threshold.
+FLOOR_FRACTION = 0.05
+
+
+def filter_wrench(force, moment, normal, rate, cutoff, threshold):
+    """Filter a plate's wrench by the contact rule of this module.
+
+    Parameters
+    ----------
+    force, moment : ndarray, shape (N, 3)
+        Force on the subject (N) and its moment about a fixed point (N m), at ``rate``.
+    normal : array_like, shape (3,)
+        Plate normal, towards the subject (a loaded plate has ``force @ normal > 0``).
+    rate, cutoff : float
+        Sampling rate and low-pass cutoff, Hz.
+    threshold : float
+        Raw normal force (N) at or below which the plate is unloaded.
+
+    Returns
+    -------
+    force, moment : ndarray, shape (N, 3)
+        Filtered, zero where the filtered normal force is at most ``floor``.
+    floor : float
+        ``FLOOR_FRACTION × threshold`` (N): the threshold of the filtered plate.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(200) / 100.0
+    >>> fy = np.where((t > 0.5) & (t < 1.2), 700.0, 3.0)  # 3 N of noise off the plate
+    >>> f = np.column_stack([0 * t, fy, 0 * t])
+    >>> ff, mm, floor = filter_wrench(f, np.zeros_like(f), [0, 1, 0], 100.0, 6.0, 20.0)
+    >>> bool(ff[:30, 1].max() == 0.0), floor  # the noise is gone
+    (True, 1.0)
+    >>> on = np.flatnonzero(ff[:, 1] > 0)
+    >>> bool(ff[on[0], 1] < 10.0 and ff[on[-1], 1] < 10.0)  # switched on and off near zero, not at 20 N
+    True
+    """
+    normal = np.asarray(normal, float)
+    raw_off = ~(force @ normal > threshold)
+    f = np.where(raw_off[:, None], 0.0, force)
+    m = np.where(raw_off[:, None], 0.0, moment)
+    f, m = butter(f, rate, cutoff=cutoff), butter(m, rate, cutoff=cutoff)
+    floor = FLOOR_FRACTION * threshold
+    off = ~(f @ normal > floor)
+    f[off], m[off] = 0.0, 0.0
+    return f, m, floor
