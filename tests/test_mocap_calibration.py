@@ -88,3 +88,16 @@ def test_hybrid_knee_from_thigh_and_shank_clusters_agree(hybrid):
         assert np.sqrt(np.nanmean(np.sum((thigh - shank) ** 2, axis=1))) < 0.015
         length = np.linalg.norm(lm[side]["hip"] - thigh, axis=1)
         assert np.nanmax(length) - np.nanmin(length) < 0.01
+
+
+def test_standing_mass_from_the_plates_of_a_static_trial():
+    """The Qualisys standing trial weighs the subject: its walking trial then peaks at 1.0-1.5 BW
+    (Winter 2009: 1.1-1.3 in normal walking); the hybrid standing trial has nobody on the plates."""
+    from gaitdyn.mocap.c3d import read_c3d
+
+    mass = cal.standing_mass(read_c3d(shared_path("data", "c3d", "c3dorg_sample26_Capture0008_Standing.c3d")))
+    assert mass is not None and 20 < mass < 120
+    walk = read_c3d(shared_path("data", "c3d", "c3dorg_sample26_Capture0002.c3d"))
+    peak = max(p.vertical_force.max() for p in walk.forceplates)
+    assert 1.0 < peak / (mass * cal.GRAVITY) < 1.5
+    assert cal.standing_mass(read_c3d(shared_path("data", "c3d", "c3dorg_sample26_Standing_Hybrid_2.c3d"))) is None

@@ -279,22 +279,24 @@ def calibrate_markerset(static_markers, walk_labels, ms) -> list[ClusterCalibrat
 def standing_mass(trial, *, gravity: float = GRAVITY):
     """Body mass (kg) from a standing trial's plates: mean total vertical force / g, or None.
 
-    The mean runs over the frames where the total vertical force is within 20 % of its median
-    (stepping on or off is left out); None when no plate is loaded.
+    The subject must stand on the plates for at least half of the trial (total vertical force
+    above the plates' summed thresholds); the mean runs over the frames within 20 % of the median
+    of those (stepping on or off is left out). None when the plates are not stood on.
 
     Examples
     --------
     >>> standing_mass(static_trial)  # doctest: +SKIP
     70.2
     """
-    plates = [p for p in trial.forceplates if p.loaded.any()]
+    plates = list(trial.forceplates)
     if not plates:
         return None
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        fz = np.nansum([np.where(np.isfinite(p.vertical_force), p.vertical_force, 0.0) for p in plates], axis=0)
-    med = np.median(fz)
-    if med <= 0:
+        fz = np.sum([np.where(np.isfinite(p.vertical_force), p.vertical_force, 0.0) for p in plates], axis=0)
+    on = fz > sum(p.cop_threshold for p in plates)
+    if on.mean() < 0.5:
         return None
-    steady = np.abs(fz - med) < 0.2 * med
+    med = np.median(fz[on])
+    steady = on & (np.abs(fz - med) < 0.2 * med)
     return float(np.mean(fz[steady]) / gravity)
