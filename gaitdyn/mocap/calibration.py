@@ -31,7 +31,7 @@ import numpy as np
 from gaitdyn.errors import InputShapeError, MissingMarkerError
 from gaitdyn.mocap import markersets
 
-__all__ = ["ClusterCalibration", "rigid_fit", "calibrate", "calibrate_markerset", "rebuild", "static_pose",
+__all__ = ["ClusterCalibration", "rigid_fit", "calibrate", "calibrate_markerset", "rebuild", "static_pose", "with_static",
            "standing_mass", "GRAVITY"]
 
 #: Standard gravity (m/s²) for the mass from a standing trial's plates.
@@ -300,3 +300,36 @@ def standing_mass(trial, *, gravity: float = GRAVITY):
     med = np.median(fz[on])
     steady = on & (np.abs(fz - med) < 0.2 * med)
     return float(np.mean(fz[steady]) / gravity)
+
+
+def with_static(trial, static, ms=None):
+    """The walking trial with the landmarks its standing trial calibrates, and a line saying which.
+
+    Both trials must be in the same laboratory axes (one session; rotate afterwards). Rebuilt
+    landmarks are added to the walking trial's markers under their static-trial labels; a label
+    two clusters carry (the knee on the thigh and on the shank) is kept from the first (thigh).
+
+    Parameters
+    ----------
+    trial, static : Trial
+        Walking and standing trials.
+    ms : MarkerSet, str or dict, optional
+        Detected from both trials' labels when omitted.
+
+    Returns
+    -------
+    trial : Trial
+    note : str
+
+    Examples
+    --------
+    >>> walk, note = with_static(walk_trial, static_trial)  # doctest: +SKIP
+    """
+    import dataclasses
+
+    ms = markersets.detect_markerset(trial.markers, static.markers) if ms is None else markersets.load_markerset(ms)
+    cals = calibrate_markerset(static.markers, list(trial.markers), ms)
+    rebuilt = {k: v for k, v in rebuild(trial.markers, cals).items() if "@" not in k}
+    note = (f"static calibration ({ms.name}): {', '.join(sorted(rebuilt))} rebuilt from the clusters "
+            f"{'; '.join(f'{c.name} ({len(c.cluster)} markers)' for c in cals)}")
+    return dataclasses.replace(trial, markers={**trial.markers, **rebuilt}), note
