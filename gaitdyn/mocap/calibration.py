@@ -31,7 +31,8 @@ import numpy as np
 from gaitdyn.errors import InputShapeError, MissingMarkerError
 from gaitdyn.mocap import markersets
 
-__all__ = ["ClusterCalibration", "rigid_fit", "calibrate", "calibrate_markerset", "rebuild", "static_pose", "with_static",
+__all__ = ["ClusterCalibration", "rigid_fit", "calibrate", "calibrate_markerset", "rebuild", "static_pose",
+           "with_static",
            "standing_mass", "GRAVITY"]
 
 #: Standard gravity (m/s²) for the mass from a standing trial's plates.
