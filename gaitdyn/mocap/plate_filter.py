@@ -5,7 +5,7 @@ Rule (used for every plate, C3D or OpenSim force file):
 1. the wrench (force and its moment about a fixed point) is set to zero where the raw plate is
    unloaded (normal force at or below the plate's threshold, 20 N by default): what the plate
    reads between contacts is noise, and the centre of pressure is meaningless there;
-2. that wrench is low-pass filtered (zero-lag Butterworth, :func:`gaitdyn.mocap.filters.butter`,
+2. that wrench is low-pass filtered (zero-lag Butterworth, :func:`gaitdyn.processing.filters.butter`,
    the same cutoff as the markers);
 3. the filtered wrench is applied wherever its normal force exceeds ``floor`` (default 5 % of the
    threshold, 1 N) and is zero elsewhere.
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitdyn.mocap.filters import butter
+from gaitdyn.processing.filters import butter
 
 __all__ = ["FLOOR_FRACTION", "filter_wrench"]
 
