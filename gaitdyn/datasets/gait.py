@@ -13,9 +13,9 @@ import numpy as np
 import pinocchio as pin
 from scipy.optimize import brentq
 
+from gaitdyn.conventions import GRAVITY
 from gaitdyn.errors import ModelError
 
-GRAVITY = 9.80665
 SIDES = ("r", "l")
 JOINTS = ("hip", "knee", "ankle")
 JOINT_ORDER = tuple(f"{j}_{s}" for s in SIDES for j in JOINTS)
