@@ -95,8 +95,6 @@ def test_long_trial_past_the_16_bit_header(tmp_path):
     np.testing.assert_array_equal(r["analogs"], np.stack(list(analogs.values())))
 
 
-@pytest.mark.xfail(strict=True, reason="ezc3d 1.7.2 reads at most 65,535 frames (it ignores TRIAL:ACTUAL_END_FIELD); "
-                                       "read_c3d must read the frames past it")
 def test_long_trial_gaitdyn_reader(tmp_path):
     n = 70_000
     k = np.arange(n, dtype=float)

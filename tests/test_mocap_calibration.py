@@ -5,10 +5,11 @@ import numpy as np
 import pytest
 from conftest import shared_path
 
+from gaitdyn.conventions import GRAVITY
 from gaitdyn.errors import MissingMarkerError
 from gaitdyn.mocap import calibration as cal
 from gaitdyn.mocap import markersets as msets
-from gaitdyn.mocap.c3d import unique_labels
+from gaitdyn.mocap.labels import unique_labels
 
 
 def random_rotations(rng, n):
@@ -99,5 +100,5 @@ def test_standing_mass_from_the_plates_of_a_static_trial():
     assert mass is not None and 20 < mass < 120
     walk = read_c3d(shared_path("data", "c3d", "c3dorg_sample26_Capture0002.c3d"))
     peak = max(p.vertical_force.max() for p in walk.forceplates)
-    assert 1.0 < peak / (mass * cal.GRAVITY) < 1.5
+    assert 1.0 < peak / (mass * GRAVITY) < 1.5
     assert cal.standing_mass(read_c3d(shared_path("data", "c3d", "c3dorg_sample26_Standing_Hybrid_2.c3d"))) is None

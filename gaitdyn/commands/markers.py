@@ -59,8 +59,8 @@ def file_labels(path) -> list[str]:
         from gaitdyn.mocap.opensim import read_trc
 
         return list(read_trc(path)[0])
-    from gaitdyn.mocap.c3d import unique_labels
     from gaitdyn.mocap.c3d_block import read_parameters
+    from gaitdyn.mocap.labels import unique_labels
 
     if not path.is_file():
         raise FileFormatError(f"{path}: no such file; give a .c3d or .trc file")

@@ -1,23 +1,24 @@
-"""C3D reader on top of ezc3d.
+"""C3D reader: ezc3d parses the parameters, numpy reads the data section and the plates.
 
 What the reader does with the file, in order:
 
+- parameters through ``ezc3d.c3d(path)``; the data section (points and analogs) through
+  :func:`gaitdyn.mocap.c3d_block.read_block`, which reads every frame, past 65,535 too
+  (TRIAL:ACTUAL_START/END_FIELD), and refuses a file shorter than its parameters describe;
 - markers: POINT:LABELS (+ LABELS2, LABELS3 …) truncated to POINT:USED, empty labels named
   ``POINT<i>``, repeated labels made unique with ``_2``, ``_3`` suffixes; converted to metres with
-  POINT:UNITS; samples with a negative residual are NaN (ezc3d's convention). Labels listed in
-  POINT:ANGLES/FORCES/MOMENTS/POWERS are model outputs, not markers: they go to
+  POINT:UNITS; samples with a negative residual, or stored as exactly (0, 0, 0), are NaN. Labels
+  listed in POINT:ANGLES/FORCES/MOMENTS/POWERS are model outputs, not markers: they go to
   :attr:`Trial.model_outputs`, unconverted.
-- time: ``(first_frame + i) / point_rate`` with ezc3d's 0-based first frame (header first field −
-  1), the clock of EVENT:TIMES (a Vicon file with first frame 62 starts at 0.62 s).
-- force platforms (Types 2, 3, 4) through ``ezc3d.c3d(path, extract_forceplat_data=True)``:
-  ezc3d returns force and moment in the lab axes, the moment about the plate's surface centre
-  (ezc3d negates FORCE_PLATFORM:ORIGIN when its z > 0 so that the origin always points from the
-  transducer up to the surface; the files in the test suite have z ≤ 0, so nothing is flipped).
-  Units: force must be N; the moment unit is force unit × POINT:UNITS (``Nmm`` for mm), which the
-  reader checks against ANALOG:UNITS of the plate channels. The force is made the reaction ON
-  THE SUBJECT: the plate normal is oriented towards the markers (the body is above the plate) and
-  the force is negated if its mean loaded component along that normal is negative. The stored
-  moment is about the lab origin.
+- time: ``(first_frame − 1 + i) / point_rate`` with the header's 1-based first frame, the clock
+  of EVENT:TIMES (a Vicon file with first frame 63 starts at 0.62 s).
+- force platforms (Types 1-4, Kistler's 8 channels, CAL_MATRIX) computed from the analog values
+  by :func:`gaitdyn.mocap.forceplates.plate_wrenches`: force and moment about the plate's surface
+  centre in the lab axes and SI units (every unit spelling mapped; a unit that cannot be
+  established is an error naming the parameter). The force is made the reaction ON THE SUBJECT:
+  the plate normal is oriented towards the markers (the body is above the plate) and the force
+  is negated if its mean loaded component along that normal is negative. The stored moment is
+  about the lab origin.
 - rates: analog-derived plate data are brought to the point rate by a boxcar mean over one
   point period centred on each point frame (:func:`gaitdyn.processing.filters.resample_to_points`);
   the centre of pressure and free moment are then computed from the resampled force and moment
@@ -30,13 +31,14 @@ What the reader does with the file, in order:
 from __future__ import annotations
 
 import re
-import struct
 from pathlib import Path
 
 import numpy as np
 
 from gaitdyn.conventions import Side
 from gaitdyn.errors import FileFormatError
+from gaitdyn.mocap.c3d_block import read_block
+from gaitdyn.mocap.forceplates import plate_wrenches
 from gaitdyn.mocap.labels import LENGTH_UNITS, unique_labels
 from gaitdyn.mocap.trial import Event, ForcePlate, Trial, centre_of_pressure
 from gaitdyn.processing.filters import resample_to_points
@@ -74,33 +76,6 @@ def _check_magic(path: Path):
             f"{path}: not a C3D file (byte 2 of the header is not 0x50); "
             "check the file name or re-export it from the capture software"
         )
-    with open(path, "rb") as fh:
-        fh.seek(max(head[0] - 1, 0) * 512)
-        phead = fh.read(4)
-    endian = ">" if len(phead) == 4 and phead[3] == 86 else "<"  # 86: MIPS, big-endian
-    first, last = struct.unpack(endian + "HH", head[6:10])
-    return last - first + 1 if 0 < first <= last < 65535 else None
-
-
-def _check_size(path, params, header, n_frames):
-    """Raise when the file is shorter than its parameters say (ezc3d reads what is there)."""
-    start = int(np.ravel(_param(params, "POINT", "DATA_START", [0]))[0])
-    scale = float(np.ravel(_param(params, "POINT", "SCALE", [-1.0]))[0])
-    if start <= 0:
-        return
-    word = 4 if scale < 0 else 2
-    n_points = int(header["points"]["size"])
-    n_analog = int(header["analogs"]["size"]) * int(
-        round(header["analogs"]["frame_rate"] / header["points"]["frame_rate"])
-        if header["analogs"]["size"] else 0
-    )
-    need = (start - 1) * 512 + n_frames * (4 * n_points + n_analog) * word
-    have = path.stat().st_size
-    if have < need:
-        raise FileFormatError(
-            f"{path}: truncated: {have} bytes, but its parameters describe {n_frames} frames "
-            f"needing {need} bytes; re-export or re-copy the file"
-        )
 
 
 def _events(params) -> list[Event]:
@@ -124,42 +99,20 @@ def _events(params) -> list[Event]:
     return sorted(events, key=lambda e: e.time)
 
 
-def _plate(pl, k, params, analog_units, markers_mean, ratio, n_frames, threshold, path):
-    ptype = int(np.ravel(_param(params, "FORCE_PLATFORM", "TYPE"))[k])
-    pos_unit = str(pl["unit_position"]).strip()
-    if pos_unit not in LENGTH_UNITS:
-        raise FileFormatError(f"{path}: plate {k + 1}: unknown position unit {pos_unit!r}")
-    if str(pl["unit_force"]).strip() != "N":
-        raise FileFormatError(f"{path}: plate {k + 1}: force unit {pl['unit_force']!r}, not N")
-    lscale = LENGTH_UNITS[pos_unit]
-    channels = np.asarray(_param(params, "FORCE_PLATFORM", "CHANNEL"))
-    channels = channels.reshape(channels.shape[0], -1)[:, k] - 1
-    units = [analog_units[c] if c < len(analog_units) else "" for c in channels]
-    n_force = 8 if ptype == 3 else 3
-    expect_m = "N" + pos_unit
-    for j, u in enumerate(units[:6] if ptype != 3 else units):
-        want = "N" if (ptype == 3 or j < n_force) else expect_m
-        if u.strip() and u.strip().replace("·", "").replace(".", "") != want:
-            raise FileFormatError(
-                f"{path}: plate {k + 1} (type {ptype}) channel {channels[j] + 1} is in {u!r}, "
-                f"expected {want!r}; uncalibrated (V) or mixed units are not supported"
-            )
-    force = resample_to_points(np.asarray(pl["force"], float).T, ratio)[:n_frames]
-    moment = resample_to_points(np.asarray(pl["moment"], float).T, ratio)[:n_frames] * lscale
-    corners = np.asarray(pl["corners"], float).T * lscale
-    centre = corners.mean(axis=0)
-    n = np.cross(corners[0] - corners[1], corners[0] - corners[3])
-    n /= np.linalg.norm(n)
+def _plate(w, markers_mean, ratio, n_frames, threshold):
+    """A :class:`ForcePlate` at the point rate from a plate's analog-rate wrench (on the plate)."""
+    force = resample_to_points(w.force, ratio)[:n_frames]
+    moment = resample_to_points(w.moment, ratio)[:n_frames]
+    centre, n = w.centre, w.axes[:, 2].copy()
     if markers_mean is not None and np.dot(markers_mean - centre, n) < 0:
         n = -n  # the body is above the plate
     fn = force @ n
     loaded = np.abs(fn) > threshold
-    if loaded.any() and np.mean(fn[loaded]) < 0:  # ezc3d gave the force on the plate
+    if loaded.any() and np.mean(fn[loaded]) < 0:  # the plate measured the force on itself
         force, moment, fn = -force, -moment, -fn
     cop, free = centre_of_pressure(force, moment, centre, n, threshold)
     moment = moment + np.cross(centre, force)  # about the lab origin
-    origin = np.asarray(pl["origin"], float) * lscale
-    return ForcePlate(force, moment, free, cop, corners, origin, ptype, threshold)
+    return ForcePlate(force, moment, free, cop, w.corners, w.origin, w.type, threshold)
 
 
 def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
@@ -190,21 +143,17 @@ def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
     True
     """
     path = Path(path)
-    c = _open(path)
-    params, header = c["parameters"], c["header"]
-    rate = float(header["points"]["frame_rate"])
-    first = int(header["points"]["first_frame"])
-    pts = np.asarray(c["data"]["points"], float)
-    n = pts.shape[2]
-    markers, outputs, output_units = _points(path, params, pts)
-    analogs, analog_units, analog_rate, channel_units = _analogs(params, header, c["data"]["analogs"])
+    params, xyz, analog_values, first = _open(path)
+    rate = _scalar(params, "POINT", "RATE")
+    n = xyz.shape[0]
+    markers, outputs, output_units = _points(path, params, xyz)
+    analogs, analog_units, analog_rate = _analogs(params, analog_values)
     ratio = analog_rate / rate if analog_rate else 1
     mean_pos = _mean_position(markers)
-    plates = [_plate(pl, k, params, channel_units, mean_pos, ratio, n, cop_threshold, path)
-              for k, pl in enumerate(c["data"].get("platform", []))]
+    plates = [_plate(w, mean_pos, ratio, n, cop_threshold) for w in plate_wrenches(params, analog_values, source=path)]
     mass, height = _subject(params)
     return Trial(
-        markers=markers, point_rate=rate, time=(first + np.arange(n)) / rate, analogs=analogs,
+        markers=markers, point_rate=rate, time=(first - 1 + np.arange(n)) / rate, analogs=analogs,
         analog_rate=analog_rate, forceplates=plates, events=_events(params), subject_mass=mass,
         subject_height=height, source=path, lab_to_isb=None, analog_units=analog_units, model_outputs=outputs,
         model_output_units=output_units, parameters=_processing(params),
@@ -212,32 +161,23 @@ def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
 
 
 def _open(path: Path):
-    """ezc3d's reading of the file (plates extracted), checked against the header for truncation."""
+    """The file's parameters (ezc3d), its points (N, used, 3) and analogs (channels, samples), first frame."""
     import ezc3d
 
-    n_header = _check_magic(path)
+    _check_magic(path)
     try:
-        c = ezc3d.c3d(str(path), extract_forceplat_data=True)
+        params = ezc3d.c3d(str(path))["parameters"]
     except Exception as exc:  # ezc3d raises RuntimeError/OSError/ValueError
-        try:
-            c = ezc3d.c3d(str(path))
-        except Exception:
-            raise FileFormatError(f"{path}: cannot be read as C3D ({exc})") from exc
-        raise FileFormatError(f"{path}: force platforms cannot be read ({exc})") from exc
-    header = c["header"]
-    n_expected = int(header["points"]["last_frame"]) - int(header["points"]["first_frame"]) + 1
-    if n_header is not None:  # ezc3d rewrites its header to the frames it could read
-        n_expected = max(n_expected, n_header)
-    _check_size(path, c["parameters"], header, n_expected)
-    n = np.asarray(c["data"]["points"]).shape[2]
-    if n < n_expected:
-        raise FileFormatError(f"{path}: truncated: {n} of {n_expected} frames could be read; re-export the file")
-    return c
+        raise FileFormatError(f"{path}: cannot be read as C3D ({exc})") from exc
+    if _scalar(params, "POINT", "RATE") is None or _scalar(params, "POINT", "RATE") <= 0:
+        raise FileFormatError(f"{path}: POINT:RATE is missing or not positive")
+    xyz, analogs, first = read_block(path, params)
+    return params, xyz, analogs, first
 
 
-def _points(path: Path, params, pts: np.ndarray):
+def _points(path: Path, params, xyz: np.ndarray):
     """Markers (m) and the model outputs stored as points (file units) with their units."""
-    labels = unique_labels(_all_labels(params, "POINT", pts.shape[1]))
+    labels = unique_labels(_all_labels(params, "POINT", xyz.shape[1]))
     unit = str((_param(params, "POINT", "UNITS", ["mm"]) or ["mm"])[0]).strip() or "mm"
     if unit not in LENGTH_UNITS:
         raise FileFormatError(f"{path}: POINT:UNITS {unit!r} is not a length unit")
@@ -246,24 +186,20 @@ def _points(path: Path, params, pts: np.ndarray):
                         ("MOMENTS", "MOMENT_UNITS"), ("POWERS", "POWER_UNITS")):
         u = str((_param(params, "POINT", ukey, [""]) or [""])[0]).strip()
         output_units.update({str(s).strip(): u for s in (_param(params, "POINT", group, []) or [])})
-    xyz = pts[:3].transpose(1, 2, 0)  # (labels, N, 3)
-    outputs = {lab: xyz[i].copy() for i, lab in enumerate(labels) if lab in output_units}
-    markers = {lab: xyz[i] * LENGTH_UNITS[unit] for i, lab in enumerate(labels) if lab not in output_units}
+    outputs = {lab: xyz[:, i].copy() for i, lab in enumerate(labels) if lab in output_units}
+    markers = {lab: xyz[:, i] * LENGTH_UNITS[unit] for i, lab in enumerate(labels) if lab not in output_units}
     return markers, outputs, {k: v for k, v in output_units.items() if k in outputs}
 
 
-def _analogs(params, header, data):
-    """Analog channels by unique label, their units, the analog rate (None without analogs) and the
-    unit of every channel in file order (what the plates' channel numbers index)."""
-    an = np.asarray(data, float)
+def _analogs(params, an: np.ndarray):
+    """Analog channels by unique label, their units and the analog rate (None without analogs)."""
     if not an.size:
-        return {}, {}, None, []
-    an = an[0]
+        return {}, {}, None
     labels = unique_labels(_all_labels(params, "ANALOG", an.shape[0]), prefix="ANALOG")
     units = [str(u).strip() for u in (_param(params, "ANALOG", "UNITS", []) or [])]
     units += [""] * (len(labels) - len(units))
     return ({lab: an[i] for i, lab in enumerate(labels)}, {lab: units[i] for i, lab in enumerate(labels)},
-            float(header["analogs"]["frame_rate"]), units)
+            _scalar(params, "ANALOG", "RATE"))
 
 
 def _mean_position(markers: dict):

@@ -28,15 +28,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitdyn.conventions import GRAVITY
 from gaitdyn.errors import InputShapeError, MissingMarkerError
 from gaitdyn.mocap import markersets
 
 __all__ = ["ClusterCalibration", "rigid_fit", "calibrate", "calibrate_markerset", "rebuild", "static_pose",
            "with_static",
-           "standing_mass", "GRAVITY"]
+           "standing_mass"]
 
-#: Standard gravity (m/s²) for the mass from a standing trial's plates.
-GRAVITY = 9.80665
 
 
 @dataclass(frozen=True)

@@ -44,15 +44,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gaitdyn.conventions import GRAVITY
 from gaitdyn.errors import FileFormatError
+from gaitdyn.mocap.labels import LENGTH_UNITS
 
-__all__ = ["PlateWrench", "plate_wrenches", "force_unit", "length_unit", "moment_unit", "LENGTH_UNITS"]
-
-#: Metres per unit of length strings found in C3D files.
-LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "dm": 0.1, "m": 1.0, "in": 0.0254, "inch": 0.0254, "ft": 0.3048}
+__all__ = ["PlateWrench", "plate_wrenches", "force_unit", "length_unit", "moment_unit"]
 #: Newtons per unit of force strings (lower case, separators removed).
 FORCE_UNITS = {"n": 1.0, "nt": 1.0, "newton": 1.0, "newtons": 1.0, "kn": 1e3, "lbf": 4.4482216152605,
-               "lb": 4.4482216152605, "lbs": 4.4482216152605, "kgf": 9.80665}
+               "lb": 4.4482216152605, "lbs": 4.4482216152605, "kgf": GRAVITY}
 _CHANNELS = {1: 6, 2: 6, 3: 8, 4: 6}
 _VOLTS = {"v", "volt", "volts", "mv"}
 

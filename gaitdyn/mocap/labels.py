@@ -5,7 +5,7 @@ from __future__ import annotations
 __all__ = ["LENGTH_UNITS", "unique_labels"]
 
 #: Metres per unit of length strings found in C3D and TRC files.
-LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "dm": 0.1, "in": 0.0254}
+LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "dm": 0.1, "in": 0.0254, "inch": 0.0254, "ft": 0.3048}
 
 
 def unique_labels(labels, *, prefix: str = "POINT") -> list[str]:
