@@ -27,7 +27,8 @@ def test_external_loads_and_column_names_agree_on_the_feet():
 
 def test_unfiltered_forces_are_the_file_samples_at_the_marker_times():
     trc, grf, xml = files()
-    trial, sides = read_trc_grf(trc, grf, loads=xml)
+    trial = read_trc_grf(trc, grf, loads=xml)
+    sides = [p.side for p in trial.forceplates]
     table = read_sto(grf)
     assert trial.n_frames == 238 and len(table.time) == 4778  # 100 Hz markers, 2000 Hz forces
     idx = np.searchsorted(table.time, trial.time - 1e-9)
@@ -40,8 +41,9 @@ def test_unfiltered_forces_are_the_file_samples_at_the_marker_times():
 
 def test_centre_of_pressure_lies_under_its_foot_and_the_filter_keeps_the_impulse():
     trc, grf, xml = files()
-    trial, sides = read_trc_grf(trc, grf, loads=xml, cutoff=6.0)
-    raw, _ = read_trc_grf(trc, grf, loads=xml)
+    trial = read_trc_grf(trc, grf, loads=xml, cutoff=6.0)
+    raw = read_trc_grf(trc, grf, loads=xml)
+    sides = [p.side for p in trial.forceplates]
     for plate, rawp, side in zip(trial.forceplates, raw.forceplates, sides, strict=True):
         stance = plate.loaded & (plate.vertical_force > 200)
         heel, toe = (trial.markers[f"{side[0]}.{m}"][stance] for m in ("Heel", "Toe"))

@@ -13,7 +13,8 @@ from gaitdyn.moments.options import MODELS, MomentsOptions, read_settings
 
 _DEFAULTS = {f.name: f.default for f in dataclasses.fields(MomentsOptions)}  # help text; numpy not imported
 #: The MomentsOptions fields a command-line flag sets (the flag's argparse dest is the field's name).
-OPTION_FLAGS = ("height", "mass", "sex", "table", "model", "markers", "side", "cutoff", "max_gap")
+OPTION_FLAGS = ("height", "mass", "sex", "table", "model", "markers", "side", "cutoff", "max_gap", "static",
+                "grf", "loads")
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -22,20 +23,28 @@ def add_parser(sub) -> argparse.ArgumentParser:
         help="net joint moments, reactions and plots from motion capture",
         description="Example: gaitdyn moments walk.c3d --height 1.80 --mass 72.6 -o results/  |  "
         "gaitdyn moments --settings results/settings.json -o again/  |  "
-        "gaitdyn moments --ik ik.mot --grf grf.mot --urdf model.urdf --mass 72.6 -o results/",
+        "gaitdyn moments walk.trc --grf grf.mot --loads ExternalLoads.xml -o results/  |  "
+        "gaitdyn moments walk.c3d --static standing.c3d -o results/  |  "
+        "gaitdyn moments --ik ik.mot --grf grf.mot --urdf model.urdf --mass 72.6 -o results/. "
+        "Marker maps (--markers FILE.json): see `gaitdyn markers --help`.",
     )
     p.add_argument("trial", nargs="?", help="motion-capture file: C3D (markers and force plates) or TRC")
     p.add_argument("--settings", help="a result's settings.json: rerun it (its input, unless a trial is given; "
                    "options given here override it)")
     p.add_argument("--ik", help="OpenSim coordinates (.mot) of a gaitdyn body7 model (with --grf, --urdf)")
-    p.add_argument("--grf", help="OpenSim ground reactions (.mot)")
+    p.add_argument("--grf", help="OpenSim ground reactions (.mot/.sto, any rate): with a TRC trial, or with --ik")
+    p.add_argument("--loads", help="OpenSim ExternalLoads XML saying which --grf force acts on which foot "
+                   "(default: the column names, e.g. ground_force_r_vx)")
+    p.add_argument("--static", help="standing trial (C3D or TRC) of the same session: landmarks of technical "
+                   "clusters calibrated in it (Cappozzo 1995); its plates, when stood on, give the mass")
     p.add_argument("--urdf", help="the body7 URDF the --ik coordinates belong to")
     p.add_argument("--height", type=float, help="stature in m (default: the file's PROCESSING:Height)")
     p.add_argument("--mass", type=float, help="body mass in kg (default: the file's, else estimated from the plates)")
     p.add_argument("--sex", help=f"male or female (default {_DEFAULTS['sex']})")
     p.add_argument("--table", help=f"de_leva or dempster (default {_DEFAULTS['table']})")
     p.add_argument("--model", help=f"{' or '.join(MODELS)} (default {_DEFAULTS['model']})")
-    p.add_argument("--markers", help="marker-set preset (plug-in-gait, cgm2, winter) or a JSON map")
+    p.add_argument("--markers", help="marker-set preset (plug-in-gait, cgm2, davis, qualisys, opensim, clusters, isb, "
+                   "winter) or a JSON map (format: gaitdyn markers --help; template: gaitdyn markers FILE -o map.json)")
     p.add_argument("--side", help=f"right, left or both (default {_DEFAULTS['side']})")
     p.add_argument("--cutoff", type=float,
                    help=f"low-pass cutoff for markers and forces, Hz (default {_DEFAULTS['cutoff']:g})")
@@ -56,7 +65,8 @@ def _compute(args, say):
     """The result the command line asks for."""
     from gaitdyn.moments.pipeline import compute_moments, compute_moments_opensim
 
-    if args.ik or args.grf:
+    trc = args.trial and str(args.trial).lower().endswith(".trc")
+    if args.ik or (args.grf and not trc):
         if not (args.ik and args.grf and args.urdf and args.mass):
             raise SubjectParameterError("the OpenSim path needs --ik, --grf, --urdf and --mass")
         say("reading OpenSim files and running inverse dynamics ...")

@@ -19,6 +19,7 @@ import numpy as np
 from gaitdyn.errors import FileFormatError
 from gaitdyn.mocap.c3d import read_c3d
 from gaitdyn.mocap.opensim import read_trc
+from gaitdyn.mocap.trc_trial import read_trc_grf
 from gaitdyn.mocap.trial import Trial
 
 __all__ = ["READERS", "SNIFFERS", "read_trc_trial", "read_trial", "trial_format"]
@@ -77,14 +78,19 @@ def trial_format(path) -> str:
     return by_suffix
 
 
-def read_trial(path, *, cop_threshold: float = 20.0) -> Trial:
+def read_trial(path, *, cop_threshold: float = 20.0, grf=None, loads=None, cutoff=None) -> Trial:
     """Read a motion-capture file (C3D, TRC) into a :class:`Trial` in the lab's axes, SI units.
 
     Parameters
     ----------
     path : str or Path
     cop_threshold : float, optional
-        Vertical force (N) above which a force plate counts as loaded (C3D).
+        Vertical force (N) above which a force plate counts as loaded.
+    grf, loads : str or Path, optional
+        A TRC file's ground reactions (MOT/STO, any rate) and the ExternalLoads XML naming the
+        feet (:func:`gaitdyn.mocap.trc_trial.read_trc_grf`); refused with a C3D file.
+    cutoff : float, optional
+        With ``grf``: the low-pass cutoff (Hz) applied to the forces at their own rate.
 
     Raises
     ------
@@ -98,4 +104,12 @@ def read_trial(path, *, cop_threshold: float = 20.0) -> Trial:
     >>> trial.point_rate, len(trial.forceplates)  # doctest: +SKIP
     (100.0, 2)
     """
-    return READERS[trial_format(path)](Path(path), cop_threshold=cop_threshold)
+    fmt = trial_format(path)
+    if grf is not None or loads is not None:
+        if fmt != "trc":
+            raise FileFormatError(f"{path}: a {fmt.upper()} file carries its own force plates; --grf and --loads "
+                                  "go with a TRC marker file")
+        if grf is None:
+            raise FileFormatError("--loads names which force acts on which foot: give the force file with --grf")
+        return read_trc_grf(path, grf, loads=loads, cutoff=cutoff, cop_threshold=cop_threshold)
+    return READERS[fmt](Path(path), cop_threshold=cop_threshold)

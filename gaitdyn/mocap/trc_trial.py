@@ -197,27 +197,25 @@ def read_trc_grf(trc, grf, *, loads=None, cutoff=None, cop_threshold: float = 20
 
     Returns
     -------
-    trial : Trial
+    Trial
         In ISB axes (``lab_to_isb`` is the identity); one :class:`ForcePlate` per force, at the
-        marker times, with unknown corners.
-    sides : list of str or None
-        The foot each plate acts on (``'Right'``, ``'Left'``), None where the files do not say.
+        marker times, with unknown corners, its ``side`` (None where the files do not say) and
+        ``filtered_hz`` (the cutoff applied).
 
     Examples
     --------
-    >>> trial, sides = read_trc_grf("walk.trc", "grf.mot", loads="grf.xml", cutoff=6.0)  # doctest: +SKIP
-    >>> sides  # doctest: +SKIP
+    >>> trial = read_trc_grf("walk.trc", "grf.mot", loads="grf.xml", cutoff=6.0)  # doctest: +SKIP
+    >>> [p.side for p in trial.forceplates]  # doctest: +SKIP
     ['Right', 'Left']
     """
     markers, time, header = read_trc(trc)
     if len(time) < 2:
         raise FileFormatError(f"{trc}: fewer than two frames")
     rate = float(header.get("DataRate") or 1.0 / np.median(np.diff(time)))
-    plates, sides = [], []
+    plates = []
     for g in ground_forces(grf, loads=loads):
         f, m, cop, free, threshold = _sampled(g, time, cutoff, cop_threshold)
-        plates.append(ForcePlate(f, m, free, cop, np.full((4, 3), np.nan), np.zeros(3), 0, threshold))
-        sides.append(g.side)
-    trial = Trial(markers=markers, point_rate=rate, time=time, forceplates=plates, source=Path(trc),
-                  lab_to_isb=np.eye(3))
-    return trial, sides
+        plates.append(ForcePlate(f, m, free, cop, np.full((4, 3), np.nan), np.zeros(3), 0, threshold,
+                                 side=g.side, filtered_hz=cutoff))
+    return Trial(markers=markers, point_rate=rate, time=time, forceplates=plates, source=Path(trc),
+                 lab_to_isb=np.eye(3))

@@ -105,6 +105,12 @@ class ForcePlate:
         C3D force-platform type (2, 3 or 4).
     cop_threshold : float
         Vertical-force threshold (N) used to define the loaded samples.
+    side : str or None
+        The foot the file says this force acts on (``'Right'``/``'Left'``, an OpenSim force
+        file with its ExternalLoads or column names); None: the foot nearest the CoP.
+    filtered_hz : float or None
+        The low-pass cutoff (Hz) the reader already applied at the force's own rate, by the
+        contact rule of :mod:`gaitdyn.mocap.plate_filter`; None: raw.
     """
 
     force: np.ndarray
@@ -115,6 +121,8 @@ class ForcePlate:
     origin: np.ndarray
     type: int
     cop_threshold: float = 20.0
+    side: str | None = None
+    filtered_hz: float | None = None
 
     @property
     def centre(self) -> np.ndarray:

@@ -2,7 +2,8 @@
 
 Each loaded interval of a plate (vertical force above the plate's threshold) is given to the foot
 whose heel-toe midpoint lies nearest the centre of pressure, on average over the interval, in
-the horizontal plane. A contact is *clean* when that foot is the only one on the plate and the
+the horizontal plane, unless the plate names its foot (``ForcePlate.side``: an OpenSim force file
+with its ExternalLoads or side-named columns). A contact is *clean* when that foot is the only one on the plate and the
 interval starts and ends inside the trial; the other foot stands on the plate when its heel-toe
 midpoint is over the plate while it moves slower than 0.5 m/s horizontally (a swing foot passing
 over the plate does not count). Only clean contacts feed kinetics over a gait cycle.
@@ -109,6 +110,8 @@ def assign_plates(plates, lm: dict, rate: float, *, sides=("Right", "Left")) -> 
             sl = slice(a, b + 1)
             dist = {s: np.nanmean(np.linalg.norm((mids[s][sl] - plate.cop[sl])[:, [0, 2]], axis=1)) for s in sides}
             side = min(dist, key=lambda s: dist[s] if np.isfinite(dist[s]) else np.inf)
+            if plate.side is not None and plate.side in sides:
+                side = next(s for s in sides if s == plate.side)  # the force file says which foot
             others = [s for s in sides if s != side]
             crowded = any((_inside(mids[s][sl], plate.corners) & grounded[s][sl]).any()
                           for s in others)

@@ -75,6 +75,12 @@ class MomentsOptions:
         Explicit lab -> ISB axes (:func:`gaitdyn.mocap.frames.parse_mapping`); None: detected.
     allow_no_plates : bool
         Run with no ground reaction at all (swing-phase inverse dynamics).
+    static : str or None
+        Standing trial (C3D or TRC) for static calibration of cluster marker sets
+        (:mod:`gaitdyn.mocap.calibration`); its plates, when stood on, give the mass.
+    grf, loads : str or None
+        For a TRC trial: the ground-reaction MOT/STO file at its own rate, and the OpenSim
+        ExternalLoads XML saying which force acts on which foot (:mod:`gaitdyn.mocap.trc_trial`).
 
     Raises
     ------
@@ -107,6 +113,9 @@ class MomentsOptions:
     hip_method: str = "harrington"
     lab_mapping: str | tuple | None = None
     allow_no_plates: bool = False
+    static: str | None = None
+    grf: str | None = None
+    loads: str | None = None
 
     def __post_init__(self):
         from gaitdyn.anthropometry import HEIGHT_RANGE, MASS_RANGE, SEXES, TABLES  # numpy: only when made
@@ -126,6 +135,14 @@ class MomentsOptions:
         fix["cop_threshold"] = _number("cop_threshold", self.cop_threshold, low=0.0)
         if not isinstance(self.allow_no_plates, bool):
             raise SettingsError(f"allow_no_plates must be true or false, got {self.allow_no_plates!r}")
+        for key in ("static", "grf", "loads"):
+            value = getattr(self, key)
+            if isinstance(value, Path):
+                fix[key] = str(value)
+            elif not (value is None or isinstance(value, str)):
+                raise SettingsError(f"{key} must be a file path, got {value!r}")
+        if self.loads is not None and self.grf is None:
+            raise SettingsError("loads (an ExternalLoads file) applies only with grf (a force file beside a TRC)")
         if isinstance(self.markers, Path):
             fix["markers"] = str(self.markers)
         elif not (self.markers is None or isinstance(self.markers, str | dict)):

@@ -53,10 +53,12 @@ from gaitdyn.conventions import (
 from gaitdyn.dynamics import ContactLoad, InverseDynamics, clinical_moments, planar_state, q_to_segments
 from gaitdyn.errors import NoGaitCycleError, SettingsError, SubjectParameterError
 from gaitdyn.mocap import gaps, markersets
+from gaitdyn.mocap.calibration import standing_mass, with_static
 from gaitdyn.mocap.events import gait_cycles, plate_events, zeni_events
 from gaitdyn.mocap.frames import apply_rotation, lab_to_isb
 from gaitdyn.mocap.kinematics import angle_from_vertical, joint_angles, segment_angles
 from gaitdyn.mocap.opensim import grf_from_table, read_sto
+from gaitdyn.mocap.plate_filter import filter_wrench
 from gaitdyn.mocap.readers import read_trial
 from gaitdyn.mocap.trial import Event, Trial, centre_of_pressure
 from gaitdyn.models import load
@@ -70,25 +72,25 @@ __all__ = ["MODELS", "MomentsResult", "compute_moments", "compute_moments_opensi
 
 
 def _filter_plate(plate, rate, cutoff):
-    """Low-pass a plate's wrench (force and moment about a fixed point), then find its CoP.
+    """Low-pass a plate's wrench by the contact rule of :mod:`gaitdyn.mocap.plate_filter`, then find its CoP.
 
-    The wrench is linear in the loads, so its low-pass is the low-pass of what the foot did;
-    filtering the centre of pressure instead (a ratio of moment to force) would distort it
-    where the force rises from and falls to zero. The plate counts as loaded where it was before
-    filtering and its filtered normal force is still above the threshold, so contacts never
-    start earlier than the plate's own events.
+    The wrench (force and moment about a fixed point) is linear in the loads, so its low-pass is
+    the low-pass of what the foot did; filtering the centre of pressure instead (a ratio of moment
+    to force) would distort it where the force rises from and falls to zero. The filtered load
+    rises from zero before the plate's strike and returns to zero after its foot off (no step at
+    the 20 N threshold); the filtered plate's threshold is the rule's floor (1 N). A plate its
+    reader filtered already (an OpenSim force file, at its own rate) is left as it is.
     """
-    if cutoff is None:
+    if cutoff is None or plate.filtered_hz is not None:
         return plate
-    force = filters.butter(plate.force, rate, cutoff=cutoff)
-    moment = filters.butter(plate.moment, rate, cutoff=cutoff)
-    centre, normal = plate.centre, plate.normal
+    normal = plate.normal
+    force, moment, floor = filter_wrench(plate.force, plate.moment, normal, rate, cutoff, plate.cop_threshold)
+    centre = plate.centre
     if not np.isfinite(centre).all():  # no corners (an OpenSim file): the floor through the CoP
         centre = np.nanmean(plate.cop, axis=0) if np.isfinite(plate.cop).any() else np.zeros(3)
-    cop, free = centre_of_pressure(force, moment - np.cross(centre, force), centre, normal, plate.cop_threshold)
-    unloaded = ~np.isfinite(plate.cop).all(axis=1)  # before filtering: what the filter smeared stays off
-    cop[unloaded], free[unloaded] = np.nan, np.nan
-    return dataclasses.replace(plate, force=force, moment=moment, free_moment=free, cop=cop)
+    cop, free = centre_of_pressure(force, moment - np.cross(centre, force), centre, normal, floor)
+    return dataclasses.replace(plate, force=force, moment=moment, free_moment=free, cop=cop, cop_threshold=floor,
+                               filtered_hz=cutoff)
 
 
 def _mass_from_plates(loads: dict[str, FootLoads], time, events) -> float | None:
@@ -201,6 +203,19 @@ def _options(options: MomentsOptions | None, subject, keywords: dict) -> Moments
     return options
 
 
+def _calibrated(trial: Trial, options: MomentsOptions, notes: list) -> Trial:
+    """The trial with the landmarks its static trial calibrates (same lab axes); the static's mass."""
+    static = read_trial(options.static, cop_threshold=options.cop_threshold)
+    trial, note = with_static(trial, static, options.markers)
+    notes.append(note)
+    if options.mass is None and trial.subject_mass is None:
+        mass = standing_mass(static)
+        if mass is not None:
+            notes.append(f"body mass {mass:.2f} kg from the static trial's plates (mean vertical force / g)")
+            trial = dataclasses.replace(trial, subject_mass=mass)
+    return trial
+
+
 def _to_isb(trial: Trial, mapping) -> tuple[Trial, str]:
     if trial.lab_to_isb is None or mapping is not None:
         rotation, report = lab_to_isb(trial, mapping)
@@ -220,9 +235,9 @@ def _clean_landmarks(trial: Trial, options: MomentsOptions, notes: list) -> tupl
     notes.append(f"marker set: {ms.name}")
     needed = markersets.used_labels(ms, trial.markers)
     filled, left = gaps.fill_gaps(trial.markers, trial.point_rate, max_gap=options.max_gap, labels=needed,
-                                  edges="raise")
+                                  edges="leave")
     trial = dataclasses.replace(trial, markers=filled)
-    if left:  # runs at the start or end (no longer than max_gap): keep the frames where every marker is seen
+    if left:  # runs at the start or end (walking in and out of view): keep the frames where every marker is seen
         n0, t_start, t_end = trial.n_frames, trial.time[0], trial.time[-1]
         trial = gaps.trim_to_valid(trial, needed)
         notes.append(f"skipped {n0 - trial.n_frames} frame(s) where markers are missing: kept "
@@ -342,9 +357,15 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
     source = None
     if not isinstance(trial, Trial):
         source = Path(trial)
-        trial = read_trial(source, cop_threshold=options.cop_threshold)
+        trial = read_trial(source, cop_threshold=options.cop_threshold, grf=options.grf, loads=options.loads,
+                           cutoff=options.cutoff)
+    elif options.grf is not None:
+        raise SettingsError("grf names a force file for a TRC path; this trial was given already read")
+    notes = []
+    if options.static is not None:
+        trial = _calibrated(trial, options, notes)
     trial, report = _to_isb(trial, options.lab_mapping)
-    notes = [f"lab axes -> ISB: {report}"]
+    notes.insert(0, f"lab axes -> ISB: {report}")
     trial, lm, ms = _clean_landmarks(trial, options, notes)
     all_sides, sides = _sides(lm, options, ms)
     loads = _foot_loads(trial, lm, options, all_sides, notes)
