@@ -305,7 +305,8 @@ def standing_mass(trial, *, gravity: float = GRAVITY):
 def with_static(trial, static, ms=None):
     """The walking trial with the landmarks its standing trial calibrates, and a line saying which.
 
-    Both trials must be in the same laboratory axes (one session; rotate afterwards). Rebuilt
+    Both trials must be in the same laboratory axes (one session; rotate afterwards). A marker set
+    without clusters calibrates nothing (the static trial may still give the mass). Rebuilt
     landmarks are added to the walking trial's markers under their static-trial labels; a label
     two clusters carry (the knee on the thigh and on the shank) is kept from the first (thigh).
 
@@ -328,6 +329,8 @@ def with_static(trial, static, ms=None):
     import dataclasses
 
     ms = markersets.detect_markerset(trial.markers, static.markers) if ms is None else markersets.load_markerset(ms)
+    if not ms.clusters:
+        return trial, f"static trial: marker set {ms.name!r} has no technical clusters; nothing to calibrate"
     cals = calibrate_markerset(static.markers, list(trial.markers), ms)
     rebuilt = {k: v for k, v in rebuild(trial.markers, cals).items() if "@" not in k}
     note = (f"static calibration ({ms.name}): {', '.join(sorted(rebuilt))} rebuilt from the clusters "

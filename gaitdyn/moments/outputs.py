@@ -6,7 +6,11 @@ The output folder holds
     time (s) and every time series of :attr:`MomentsResult.columns` (names carry units and signs);
 ``cycles.csv``
     each variable over the gait cycle (0-100 %, 101 rows): mean and SD per side over the cycles
-    (moments and ground reactions only over the cycles whose stance lies on a plate);
+    (moments and ground reactions only over the cycles whose stance lies on a plate; a cycle more
+    than 10 % off the median stride is left out);
+``cycle_list.csv``
+    one row per gait cycle: side, start, end and foot off (s), whether its stance is on a plate
+    (``stance_on_plate``, 1/0: kinetics) and whether it enters the means (``in_means``);
 ``moments.sto``
     the joint moments as OpenSim's inverse-dynamics output (``hip_flexion_r_moment``,
     ``knee_angle_r_moment``, ``ankle_angle_r_moment``: generalized forces of OpenSim's gait-model
@@ -58,7 +62,7 @@ def cycle_curves(result) -> dict[str, dict[str, np.ndarray]]:
             continue
         kinetic = _is_kinetic(name)
         rows = [normalise_cycle(result.time, series, c.start, c.end) for c in result.cycles_of(side)
-                if c.on_plate or not kinetic]
+                if c.stride_ok and (c.on_plate or not kinetic)]
         if rows:
             out.setdefault(name, {})[side] = np.array(rows)
     return out
@@ -136,8 +140,13 @@ def write_files(result, folder) -> dict[str, str]:
     _write_csv(folder / "moments.csv", ["time_s", *names],
                np.column_stack([result.time] + [result.columns[n] for n in names]))
     _write_csv(folder / "cycles.csv", *_cycles_table(cycle_curves(result)))
-    written = {"moments": "moments.csv", "cycles": "cycles.csv", "sto": "moments.sto", "urdf": "model.urdf",
-               "trajectory": "trajectory.npz"}
+    with atomic_write(folder / "cycle_list.csv") as fh:
+        fh.write("side,start_s,end_s,foot_off_s,stance_on_plate,in_means\n")
+        for c in result.cycles:
+            fh.write(f"{c.side.value},{c.start:.17g},{c.end:.17g},{'' if c.foot_off is None else f'{c.foot_off:.17g}'},"
+                     f"{int(c.on_plate)},{int(c.stride_ok)}\n")
+    written = {"moments": "moments.csv", "cycles": "cycles.csv", "cycle_list": "cycle_list.csv",
+               "sto": "moments.sto", "urdf": "model.urdf", "trajectory": "trajectory.npz"}
     write_sto(folder / "moments.sto", _moments_table(result))
     name = next(iter(result.states))
     urdf, model = result.models[name]

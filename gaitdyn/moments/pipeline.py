@@ -54,7 +54,7 @@ from gaitdyn.dynamics import ContactLoad, InverseDynamics, clinical_moments, pla
 from gaitdyn.errors import NoGaitCycleError, SettingsError, SubjectParameterError
 from gaitdyn.mocap import gaps, markersets
 from gaitdyn.mocap.calibration import standing_mass, with_static
-from gaitdyn.mocap.events import gait_cycles, plate_events, zeni_events
+from gaitdyn.mocap.events import gait_cycles, plate_events, stride_outliers, zeni_events
 from gaitdyn.mocap.frames import apply_rotation, lab_to_isb
 from gaitdyn.mocap.kinematics import angle_from_vertical, joint_angles, segment_angles
 from gaitdyn.mocap.opensim import grf_from_table, read_sto
@@ -137,7 +137,8 @@ def _on_plate(loads: FootLoads, time, start: float, foot_off: float | None) -> b
                                         for _, a, b, clean in loads.contacts)
 
 
-def _cycles(events, loads, time, sides) -> tuple[Cycle, ...]:
+def _cycles(events, loads, time, sides, notes: list) -> tuple[Cycle, ...]:
+    """Every side's cycles; one more than 10 % off the median stride is flagged, with a note."""
     out = []
     for side in sides:
         try:
@@ -149,6 +150,15 @@ def _cycles(events, loads, time, sides) -> tuple[Cycle, ...]:
             off = next((t for t in offs if t0 < t < t1), None)
             out.append(Cycle(side, float(t0), float(t1), None if off is None else float(off),
                              _on_plate(loads[side], time, t0, off)))
+    flags = stride_outliers([(c.start, c.end) for c in out])
+    if out:
+        median = float(np.median([c.duration for c in out]))
+    for i, (c, bad) in enumerate(zip(out, flags, strict=True)):
+        if bad:
+            out[i] = dataclasses.replace(c, stride_ok=False)
+            notes.append(f"{c.side.value} cycle {c.start:.2f}-{c.end:.2f} s lasts {c.duration:.2f} s, "
+                         f"{100 * abs(c.duration / median - 1):.0f} % off the median stride {median:.2f} s: "
+                         "left out of the means (check its events)")
     return tuple(out)
 
 
@@ -235,9 +245,9 @@ def _clean_landmarks(trial: Trial, options: MomentsOptions, notes: list) -> tupl
     notes.append(f"marker set: {ms.name}")
     needed = markersets.used_labels(ms, trial.markers)
     filled, left = gaps.fill_gaps(trial.markers, trial.point_rate, max_gap=options.max_gap, labels=needed,
-                                  edges="leave")
+                                  edges="raise")
     trial = dataclasses.replace(trial, markers=filled)
-    if left:  # runs at the start or end (walking in and out of view): keep the frames where every marker is seen
+    if left:  # runs at the start or end (no longer than max_gap): keep the frames where every marker is seen
         n0, t_start, t_end = trial.n_frames, trial.time[0], trial.time[-1]
         trial = gaps.trim_to_valid(trial, needed)
         notes.append(f"skipped {n0 - trial.n_frames} frame(s) where markers are missing: kept "
@@ -388,11 +398,12 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
     columns = {k: v for k, v in columns.items() if parse_column(k).side in sides}
     columns = {**_angle_columns(lm, sides, kind.whole_body, len(trial.time)), **columns,
                **_ground_columns(loads, sides)}
-    cycles = _cycles(events, loads, trial.time, sides)
+    cycles = _cycles(events, loads, trial.time, sides, notes)
     for s in sides:
         mine = [c for c in cycles if c.side is s]
-        notes.append(f"{s.value}: {len(mine)} gait cycle(s), {sum(c.on_plate for c in mine)} with the stance on "
-                     "a plate (kinetics)")
+        on = [f"{c.start:.2f}-{c.end:.2f} s" for c in mine if c.on_plate and c.stride_ok]
+        notes.append(f"{s.value}: {len(mine)} gait cycle(s), {len(on)} with the stance on a plate (kinetics)"
+                     f"{': ' + ', '.join(on) if on else ''}")
     return MomentsResult(trial.time, columns, models, states, inverse, loads, lm, events, cycles, mass, height,
                          mass_source, params, sides, model_cops, notes, options, source)
 

@@ -26,6 +26,10 @@ class Cycle:
     on_plate : bool
         Whether the whole stance (strike to foot off, within 30 ms) is one clean plate contact:
         only such cycles have kinetics.
+    stride_ok : bool
+        False when the cycle lasts more than 10 % off the trial's median stride
+        (:func:`gaitdyn.mocap.events.stride_outliers`: a missed or misplaced event); such a
+        cycle is left out of the means and SDs.
     """
 
     side: Side
@@ -33,6 +37,7 @@ class Cycle:
     end: float
     foot_off: float | None
     on_plate: bool
+    stride_ok: bool = True
 
     @property
     def duration(self) -> float:
