@@ -1,69 +1,108 @@
-"""Benchmark of the whole moments pipeline: read -> clean -> kinematics -> inverse dynamics -> write.
+"""Benchmark of reading real C3D files and of the whole moments pipeline, per trial-minute.
 
-Usage: ``python pipelines/bench_moments.py [--minutes 10]``
+Usage: ``python pipelines/bench_moments.py [--minutes 5]``
 
-Runs on the Vicon trial of ``../shared/data/c3d`` and on a long trial made by repeating that
-trial's markers and plates end to end (a timing load, not a physical walk). Prints seconds per
-trial-minute and where the time goes (cProfile, cumulative, gaitdyn's own functions).
+1. Reading: every walking file of ``../shared/data/c3d`` read by :func:`gaitdyn.read_trial`
+   (ezc3d's parse, the numpy data block and plate wrenches) in a fresh process: seconds and peak
+   resident memory above the process's baseline, each per trial-minute, next to ezc3d's own
+   force-platform extraction (``extract_forceplat_data=True``) for comparison.
+2. A long real file: the Vicon trial's frames (markers and analog channels) repeated to
+   ``--minutes`` and written to a C3D file on disk with ezc3d, then read and run through
+   :func:`gaitdyn.moments.pipeline.compute_moments` and saved: seconds and MB per trial-minute,
+   and where the time goes (cProfile, gaitdyn's own functions).
 """
 
 import argparse
 import cProfile
-import dataclasses
 import io
+import json
 import pstats
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-from gaitdyn.mocap.readers import read_trial
-from gaitdyn.mocap.trial import Trial
-from gaitdyn.moments.outputs import write_outputs
-from gaitdyn.moments.pipeline import compute_moments
-
 SHARED = Path(__file__).resolve().parents[2] / "shared"
-VICON = SHARED / "data" / "c3d" / "c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d"
+C3D = SHARED / "data" / "c3d"
+VICON = C3D / "c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d"
+WALKS = ["c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d", "c3dorg_sample00_MotionAnalysis_Walk1.c3d",
+         "c3dorg_sample10_TYPE-2a.c3d", "c3dorg_sample10_TYPE-4a.c3d", "c3dorg_sample26_Capture0002.c3d",
+         "c3dorg_sample26_Walking_Hybrid_2.c3d", "demotuBMC_Gait.c3d", "ezc3dTestFiles_BTS.c3d"]
+
+_CHILD = """
+import json, resource, sys, time
+import numpy as np
+import ezc3d
+from gaitdyn.mocap.readers import read_trial
+path, what = sys.argv[1], sys.argv[2]
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+t0 = time.perf_counter()
+if what == "gaitdyn":
+    trial = read_trial(path)
+    minutes = (trial.time[-1] - trial.time[0] + 1 / trial.point_rate) / 60
+else:
+    c = ezc3d.c3d(path, extract_forceplat_data=True)
+    h = c["header"]["points"]
+    minutes = (h["last_frame"] - h["first_frame"] + 1) / h["frame_rate"] / 60
+seconds = time.perf_counter() - t0
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+print(json.dumps({"s": seconds, "mb": (peak - base) / 1024, "minutes": minutes}))
+"""
 
 
-def repeated(trial: Trial, minutes: float) -> Trial:
-    """The trial's frames repeated until it lasts ``minutes``."""
-    reps = int(np.ceil(minutes * 60 / (trial.time[-1] - trial.time[0])))
-    n = len(trial.time)
-    tile = lambda a: np.concatenate([a] * reps)  # noqa: E731
-    plates = [dataclasses.replace(p, force=tile(p.force), moment=tile(p.moment), free_moment=tile(p.free_moment),
-                                  cop=tile(p.cop)) for p in trial.forceplates]
-    return dataclasses.replace(trial, markers={k: tile(v) for k, v in trial.markers.items()},
-                               time=trial.time[0] + np.arange(n * reps) / trial.point_rate, forceplates=plates,
-                               analogs={}, events=[], model_outputs={})
+def measure(path: Path, what: str) -> dict:
+    """Seconds and peak MB above baseline of one read, in a fresh process."""
+    out = subprocess.run([sys.executable, "-c", _CHILD, str(path), what], capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def run(label: str, trial, out: Path) -> None:
-    minutes = (trial.time[-1] - trial.time[0]) / 60 if isinstance(trial, Trial) else None
-    prof = cProfile.Profile()
-    t0 = time.perf_counter()
-    prof.enable()
-    result = compute_moments(trial)
-    t1 = time.perf_counter()
-    write_outputs(result, out)
-    prof.disable()
-    t2 = time.perf_counter()
-    minutes = minutes or (result.time[-1] - result.time[0]) / 60
-    print(f"{label}: {len(result.time)} frames ({minutes:.2f} min): compute {t1 - t0:.2f} s, write {t2 - t1:.2f} s, "
-          f"{(t2 - t0) / minutes:.2f} s per trial-minute")
-    s = io.StringIO()
-    pstats.Stats(prof, stream=s).sort_stats("cumulative").print_stats(r"gaitdyn/(mocap|moments|dynamics)", 12)
-    print("\n".join(line for line in s.getvalue().splitlines() if "gaitdyn" in line or "cumtime" in line))
+def long_file(path: Path, minutes: float) -> None:
+    """The Vicon trial's frames repeated to ``minutes``, written as a C3D file."""
+    import ezc3d
+
+    c = ezc3d.c3d(str(VICON))
+    n = c["data"]["points"].shape[2]
+    reps = int(np.ceil(minutes * 60 * 100.0 / n))
+    tile = lambda a: np.concatenate([a] * reps, axis=2)  # noqa: E731
+    c["data"]["points"] = tile(c["data"]["points"])
+    c["data"]["analogs"] = tile(c["data"]["analogs"])
+    c["data"]["meta_points"] = {"residuals": tile(c["data"]["meta_points"]["residuals"])}
+    c.write(str(path))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--minutes", type=float, default=10.0)
+    parser.add_argument("--minutes", type=float, default=5.0)
     args = parser.parse_args()
+    print("reading (fresh process per file; per trial-minute):")
+    for name in WALKS:
+        ours, ref = measure(C3D / name, "gaitdyn"), measure(C3D / name, "ezc3d")
+        print(f"  {name:52s} gaitdyn {ours['s'] / ours['minutes']:6.2f} s {ours['mb'] / ours['minutes']:7.1f} MB"
+              f"   ezc3d extraction {ref['s'] / ref['minutes']:6.2f} s {ref['mb'] / ref['minutes']:7.1f} MB")
+    from gaitdyn.moments.pipeline import compute_moments
+
     with tempfile.TemporaryDirectory() as tmp:
-        run("Vicon trial", VICON, Path(tmp) / "a")
-        run("long trial", repeated(read_trial(VICON), args.minutes), Path(tmp) / "b")
+        path = Path(tmp) / "long.c3d"
+        long_file(path, args.minutes)
+        r = measure(path, "gaitdyn")
+        print(f"long file ({r['minutes']:.2f} min on disk): read {r['s'] / r['minutes']:.2f} s and "
+              f"{r['mb'] / r['minutes']:.1f} MB per trial-minute")
+        prof = cProfile.Profile()
+        t0 = time.perf_counter()
+        prof.enable()
+        result = compute_moments(path)
+        t1 = time.perf_counter()
+        result.save(Path(tmp) / "out")
+        prof.disable()
+        t2 = time.perf_counter()
+        print(f"long file, whole job: compute {(t1 - t0) / r['minutes']:.2f} s, write {(t2 - t1) / r['minutes']:.2f} s "
+              "per trial-minute")
+        s = io.StringIO()
+        pstats.Stats(prof, stream=s).sort_stats("cumulative").print_stats(r"gaitdyn/", 12)
+        print("\n".join(line for line in s.getvalue().splitlines() if "gaitdyn" in line or "cumtime" in line))
 
 
 if __name__ == "__main__":

@@ -102,7 +102,7 @@ def _mass_from_plates(loads: dict[str, FootLoads], time, events) -> float | None
             if not clean:
                 continue
             later = [s for s in strikes if s > time[b]]
-            earlier = [s for s in strikes if s <= time[a] + 2 * dt]
+            earlier = [s for s in strikes if s <= time[a] + 0.1]  # the filtered load starts up to ~1/(2 cutoff) early
             if not later or not earlier:
                 continue
             stride = later[0] - earlier[-1]
