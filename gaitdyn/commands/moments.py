@@ -65,8 +65,7 @@ def _compute(args, say):
     """The result the command line asks for."""
     from gaitdyn.moments.pipeline import compute_moments, compute_moments_opensim
 
-    trc = args.trial and str(args.trial).lower().endswith(".trc")
-    if args.ik or (args.grf and not trc):
+    if args.ik or (args.grf and not args.trial):
         if not (args.ik and args.grf and args.urdf and args.mass):
             raise SubjectParameterError("the OpenSim path needs --ik, --grf, --urdf and --mass")
         say("reading OpenSim files and running inverse dynamics ...")

@@ -51,7 +51,7 @@ from gaitdyn.conventions import (
     parse_joint,
 )
 from gaitdyn.dynamics import ContactLoad, InverseDynamics, clinical_moments, planar_state, q_to_segments
-from gaitdyn.errors import NoGaitCycleError, SettingsError, SubjectParameterError
+from gaitdyn.errors import FileFormatError, NoGaitCycleError, SettingsError, SubjectParameterError
 from gaitdyn.mocap import gaps, markersets
 from gaitdyn.mocap.calibration import standing_mass, with_static
 from gaitdyn.mocap.events import gait_cycles, plate_events, stride_outliers, zeni_events
@@ -429,6 +429,7 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     ik_t, grf_t = read_sto(ik), read_sto(grf)
     text = urdf if str(urdf).lstrip().startswith("<") else open(urdf).read()
     pm = load(text, gravity=GRAVITY_VECTOR).model
+    _check_ik_coordinates(ik, ik_t.columns, pm)
     rate = (len(ik_t.time) - 1) / (ik_t.time[-1] - ik_t.time[0])
     vals = ik_t.angles_in_radians()
     q = np.empty((len(ik_t.time), pm.nq))
@@ -455,6 +456,22 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     return MomentsResult(ik_t.time, columns, {"body7": (text, pm)}, {"body7": state}, {"body7": result}, loads,
                          {}, [], (), mass, float("nan"), "argument", None, tuple(loads),
                          {s: loads[s].cop for s in loads}, ["inputs: OpenSim coordinates and ground reactions"])
+
+
+def _check_ik_coordinates(path, columns, pm) -> None:
+    """Refuse coordinates that are not those of the gaitdyn model (an OpenSim model's IK file)."""
+    ours = {"pelvis_tilt", "pelvis_tx", "pelvis_ty"}
+    for j in range(2, pm.njoints):
+        joint, side = parse_joint(pm.names[j])
+        ours.add(f"{OPENSIM_COORDINATES[joint]}_{side.code}")
+    foreign = [c for c in columns if c not in ours]
+    missing = sorted(ours - set(columns))
+    if foreign or missing:
+        raise FileFormatError(
+            f"{path}: not the coordinates of this gaitdyn model ({', '.join((foreign or missing)[:4])} "
+            f"{'are not its coordinates' if foreign else 'are missing'}); in an OpenSim model pelvis_tx/ty are the "
+            "pelvis origin, not the hip centre. Run the markers instead: gaitdyn moments walk.trc --grf grf.mot "
+            "[--loads ExternalLoads.xml]")
 
 
 def _grf_side(column: str, index: int) -> Side:
