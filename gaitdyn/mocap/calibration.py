@@ -197,12 +197,11 @@ def rebuild(markers, calibrations, *, outlier: float = 0.01) -> dict:
     Examples
     --------
     >>> import numpy as np
-    >>> st = {"T1": np.array([[0.0, 0.5, 0.0]]), "T2": np.array([[0.1, 0.5, 0.0]]),
-    ...       "T3": np.array([[0.0, 0.6, 0.0]]), "KNEE": np.array([[0.0, 0.45, 0.05]])}
-    >>> cal = calibrate(st, {"thigh": ("T1", "T2", "T3")}, {"thigh": ("KNEE",)})
-    >>> walk = {k: v + [1.0, 0.0, 0.0] for k, v in st.items() if k != "KNEE"}
-    >>> rebuild(walk, cal)["KNEE"].round(12).tolist()
-    [[1.0, 0.45, 0.05]]
+    >>> pts = {"A": [0, 0, 0], "B": [0.1, 0, 0], "C": [0, 0.1, 0], "K": [0, -0.2, 0.05]}
+    >>> cal = calibrate({k: np.array([v], float) for k, v in pts.items()}, {"shank": "ABC"}, {"shank": ["K"]})
+    >>> walk = {k: np.array([v], float) + 1.0 for k, v in pts.items() if k != "K"}  # moved by (1, 1, 1)
+    >>> rebuild(walk, cal)["K"].round(12).tolist()
+    [[1.0, 0.8, 1.05]]
     """
     out = {}
     for cal in calibrations:
