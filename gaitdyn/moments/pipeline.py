@@ -51,12 +51,14 @@ from gaitdyn.conventions import (
     parse_joint,
 )
 from gaitdyn.dynamics import ContactLoad, InverseDynamics, clinical_moments, planar_state, q_to_segments
-from gaitdyn.errors import NoGaitCycleError, SettingsError, SubjectParameterError
+from gaitdyn.errors import FileFormatError, NoGaitCycleError, SettingsError, SubjectParameterError
 from gaitdyn.mocap import gaps, markersets
-from gaitdyn.mocap.events import gait_cycles, plate_events, zeni_events
+from gaitdyn.mocap.calibration import standing_mass, with_static
+from gaitdyn.mocap.events import gait_cycles, plate_events, stride_outliers, zeni_events
 from gaitdyn.mocap.frames import apply_rotation, lab_to_isb
 from gaitdyn.mocap.kinematics import angle_from_vertical, joint_angles, segment_angles
 from gaitdyn.mocap.opensim import grf_from_table, read_sto
+from gaitdyn.mocap.plate_filter import filter_wrench
 from gaitdyn.mocap.readers import read_trial
 from gaitdyn.mocap.trial import Event, Trial, centre_of_pressure
 from gaitdyn.models import load
@@ -70,25 +72,25 @@ __all__ = ["MODELS", "MomentsResult", "compute_moments", "compute_moments_opensi
 
 
 def _filter_plate(plate, rate, cutoff):
-    """Low-pass a plate's wrench (force and moment about a fixed point), then find its CoP.
+    """Low-pass a plate's wrench by the contact rule of :mod:`gaitdyn.mocap.plate_filter`, then find its CoP.
 
-    The wrench is linear in the loads, so its low-pass is the low-pass of what the foot did;
-    filtering the centre of pressure instead (a ratio of moment to force) would distort it
-    where the force rises from and falls to zero. The plate counts as loaded where it was before
-    filtering and its filtered normal force is still above the threshold, so contacts never
-    start earlier than the plate's own events.
+    The wrench (force and moment about a fixed point) is linear in the loads, so its low-pass is
+    the low-pass of what the foot did; filtering the centre of pressure instead (a ratio of moment
+    to force) would distort it where the force rises from and falls to zero. The filtered load
+    rises from zero before the plate's strike and returns to zero after its foot off (no step at
+    the 20 N threshold); the filtered plate's threshold is the rule's floor (1 N). A plate its
+    reader filtered already (an OpenSim force file, at its own rate) is left as it is.
     """
-    if cutoff is None:
+    if cutoff is None or plate.filtered_hz is not None:
         return plate
-    force = filters.butter(plate.force, rate, cutoff=cutoff)
-    moment = filters.butter(plate.moment, rate, cutoff=cutoff)
-    centre, normal = plate.centre, plate.normal
+    normal = plate.normal
+    force, moment, floor = filter_wrench(plate.force, plate.moment, normal, rate, cutoff, plate.cop_threshold)
+    centre = plate.centre
     if not np.isfinite(centre).all():  # no corners (an OpenSim file): the floor through the CoP
         centre = np.nanmean(plate.cop, axis=0) if np.isfinite(plate.cop).any() else np.zeros(3)
-    cop, free = centre_of_pressure(force, moment - np.cross(centre, force), centre, normal, plate.cop_threshold)
-    unloaded = ~np.isfinite(plate.cop).all(axis=1)  # before filtering: what the filter smeared stays off
-    cop[unloaded], free[unloaded] = np.nan, np.nan
-    return dataclasses.replace(plate, force=force, moment=moment, free_moment=free, cop=cop)
+    cop, free = centre_of_pressure(force, moment - np.cross(centre, force), centre, normal, floor)
+    return dataclasses.replace(plate, force=force, moment=moment, free_moment=free, cop=cop, cop_threshold=floor,
+                               filtered_hz=cutoff)
 
 
 def _mass_from_plates(loads: dict[str, FootLoads], time, events) -> float | None:
@@ -100,7 +102,7 @@ def _mass_from_plates(loads: dict[str, FootLoads], time, events) -> float | None
             if not clean:
                 continue
             later = [s for s in strikes if s > time[b]]
-            earlier = [s for s in strikes if s <= time[a] + 2 * dt]
+            earlier = [s for s in strikes if s <= time[a] + 0.1]  # the filtered load starts up to ~1/(2 cutoff) early
             if not later or not earlier:
                 continue
             stride = later[0] - earlier[-1]
@@ -135,7 +137,8 @@ def _on_plate(loads: FootLoads, time, start: float, foot_off: float | None) -> b
                                         for _, a, b, clean in loads.contacts)
 
 
-def _cycles(events, loads, time, sides) -> tuple[Cycle, ...]:
+def _cycles(events, loads, time, sides, notes: list) -> tuple[Cycle, ...]:
+    """Every side's cycles; one more than 10 % off the median stride is flagged, with a note."""
     out = []
     for side in sides:
         try:
@@ -147,6 +150,15 @@ def _cycles(events, loads, time, sides) -> tuple[Cycle, ...]:
             off = next((t for t in offs if t0 < t < t1), None)
             out.append(Cycle(side, float(t0), float(t1), None if off is None else float(off),
                              _on_plate(loads[side], time, t0, off)))
+    flags = stride_outliers([(c.start, c.end) for c in out])
+    if out:
+        median = float(np.median([c.duration for c in out]))
+    for i, (c, bad) in enumerate(zip(out, flags, strict=True)):
+        if bad:
+            out[i] = dataclasses.replace(c, stride_ok=False)
+            notes.append(f"{c.side.value} cycle {c.start:.2f}-{c.end:.2f} s lasts {c.duration:.2f} s, "
+                         f"{100 * abs(c.duration / median - 1):.0f} % off the median stride {median:.2f} s: "
+                         "left out of the means (check its events)")
     return tuple(out)
 
 
@@ -199,6 +211,19 @@ def _options(options: MomentsOptions | None, subject, keywords: dict) -> Moments
             raise SubjectParameterError(f"{' and '.join(clash)} given both by the subject and the options: give one")
         options = options.replace(height=subject.height, mass=subject.mass, sex=subject.sex, table=subject.table)
     return options
+
+
+def _calibrated(trial: Trial, options: MomentsOptions, notes: list) -> Trial:
+    """The trial with the landmarks its static trial calibrates (same lab axes); the static's mass."""
+    static = read_trial(options.static, cop_threshold=options.cop_threshold)
+    trial, note = with_static(trial, static, options.markers)
+    notes.append(note)
+    if options.mass is None and trial.subject_mass is None:
+        mass = standing_mass(static)
+        if mass is not None:
+            notes.append(f"body mass {mass:.2f} kg from the static trial's plates (mean vertical force / g)")
+            trial = dataclasses.replace(trial, subject_mass=mass)
+    return trial
 
 
 def _to_isb(trial: Trial, mapping) -> tuple[Trial, str]:
@@ -342,9 +367,15 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
     source = None
     if not isinstance(trial, Trial):
         source = Path(trial)
-        trial = read_trial(source, cop_threshold=options.cop_threshold)
+        trial = read_trial(source, cop_threshold=options.cop_threshold, grf=options.grf, loads=options.loads,
+                           cutoff=options.cutoff)
+    elif options.grf is not None:
+        raise SettingsError("grf names a force file for a TRC path; this trial was given already read")
+    notes = []
+    if options.static is not None:
+        trial = _calibrated(trial, options, notes)
     trial, report = _to_isb(trial, options.lab_mapping)
-    notes = [f"lab axes -> ISB: {report}"]
+    notes.insert(0, f"lab axes -> ISB: {report}")
     trial, lm, ms = _clean_landmarks(trial, options, notes)
     all_sides, sides = _sides(lm, options, ms)
     loads = _foot_loads(trial, lm, options, all_sides, notes)
@@ -367,11 +398,12 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
     columns = {k: v for k, v in columns.items() if parse_column(k).side in sides}
     columns = {**_angle_columns(lm, sides, kind.whole_body, len(trial.time)), **columns,
                **_ground_columns(loads, sides)}
-    cycles = _cycles(events, loads, trial.time, sides)
+    cycles = _cycles(events, loads, trial.time, sides, notes)
     for s in sides:
         mine = [c for c in cycles if c.side is s]
-        notes.append(f"{s.value}: {len(mine)} gait cycle(s), {sum(c.on_plate for c in mine)} with the stance on "
-                     "a plate (kinetics)")
+        on = [f"{c.start:.2f}-{c.end:.2f} s" for c in mine if c.on_plate and c.stride_ok]
+        notes.append(f"{s.value}: {len(mine)} gait cycle(s), {len(on)} with the stance on a plate (kinetics)"
+                     f"{': ' + ', '.join(on) if on else ''}")
     return MomentsResult(trial.time, columns, models, states, inverse, loads, lm, events, cycles, mass, height,
                          mass_source, params, sides, model_cops, notes, options, source)
 
@@ -397,6 +429,7 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     ik_t, grf_t = read_sto(ik), read_sto(grf)
     text = urdf if str(urdf).lstrip().startswith("<") else open(urdf).read()
     pm = load(text, gravity=GRAVITY_VECTOR).model
+    _check_ik_coordinates(ik, ik_t.columns, pm)
     rate = (len(ik_t.time) - 1) / (ik_t.time[-1] - ik_t.time[0])
     vals = ik_t.angles_in_radians()
     q = np.empty((len(ik_t.time), pm.nq))
@@ -423,6 +456,22 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     return MomentsResult(ik_t.time, columns, {"body7": (text, pm)}, {"body7": state}, {"body7": result}, loads,
                          {}, [], (), mass, float("nan"), "argument", None, tuple(loads),
                          {s: loads[s].cop for s in loads}, ["inputs: OpenSim coordinates and ground reactions"])
+
+
+def _check_ik_coordinates(path, columns, pm) -> None:
+    """Refuse coordinates that are not those of the gaitdyn model (an OpenSim model's IK file)."""
+    ours = {"pelvis_tilt", "pelvis_tx", "pelvis_ty"}
+    for j in range(2, pm.njoints):
+        joint, side = parse_joint(pm.names[j])
+        ours.add(f"{OPENSIM_COORDINATES[joint]}_{side.code}")
+    foreign = [c for c in columns if c not in ours]
+    missing = sorted(ours - set(columns))
+    if foreign or missing:
+        raise FileFormatError(
+            f"{path}: not the coordinates of this gaitdyn model ({', '.join((foreign or missing)[:4])} "
+            f"{'are not its coordinates' if foreign else 'are missing'}); in an OpenSim model pelvis_tx/ty are the "
+            "pelvis origin, not the hip centre. Run the markers instead: gaitdyn moments walk.trc --grf grf.mot "
+            "[--loads ExternalLoads.xml]")
 
 
 def _grf_side(column: str, index: int) -> Side:
