@@ -21,9 +21,13 @@ def vicon_outputs(tmp_path_factory):
 
 
 def test_pipeline_plots_are_written(vicon_outputs):
-    _, paths = vicon_outputs
+    from gaitdyn.viz.moments_plots import plot_result
+
+    result, paths = vicon_outputs
+    folder = paths["moments"].parent
+    written = plot_result(result, folder)
     for kind in ("angles_png", "moments_png", "grf_png"):
-        assert paths[kind].read_bytes()[:8] == PNG
+        assert (folder / written[kind]).read_bytes()[:8] == PNG
 
 
 def test_grf_plot_from_pipeline_output(vicon_outputs):

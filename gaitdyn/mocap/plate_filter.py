@@ -7,8 +7,10 @@ Rule (used for every plate, C3D or OpenSim force file):
    reads between contacts is noise, and the centre of pressure is meaningless there;
 2. that wrench is low-pass filtered (zero-lag Butterworth, :func:`gaitdyn.processing.filters.butter`,
    the same cutoff as the markers);
-3. the filtered wrench is applied wherever its normal force exceeds ``floor`` (default 5 % of the
-   threshold, 1 N) and is zero elsewhere.
+3. the filtered wrench is applied over each run of samples where its normal force exceeds
+   ``floor`` (default 5 % of the threshold, 1 N) and that holds a raw contact, and is zero
+   elsewhere (the filter's ringing ahead of a contact can exceed ``floor`` for a sample or two:
+   those runs are no contact).
 
 So the load rises from zero before the plate's strike event and returns to zero after its foot
 off, over the filter's response (about ``1 / (2 cutoff)``: 80 ms at 6 Hz), instead of being
@@ -69,6 +71,11 @@ def filter_wrench(force, moment, normal, rate, cutoff, threshold):
     m = np.where(raw_off[:, None], 0.0, moment)
     f, m = butter(f, rate, cutoff=cutoff), butter(m, rate, cutoff=cutoff)
     floor = FLOOR_FRACTION * threshold
-    off = ~(f @ normal > floor)
+    on = f @ normal > floor
+    run = np.cumsum(np.r_[on[0], on[1:] & ~on[:-1]]) * on  # 1, 2, ... per run of contact, 0 off it
+    touched = np.zeros(run.max() + 1, bool)
+    touched[run[~raw_off]] = True  # a run is a contact only where the raw plate was loaded in it
+    touched[0] = False
+    off = ~touched[run]
     f[off], m[off] = 0.0, 0.0
     return f, m, floor
