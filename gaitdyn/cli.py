@@ -26,7 +26,7 @@ from gaitdyn import __version__
 from gaitdyn.errors import GaitdynError
 
 #: Subcommand modules in gaitdyn.commands, in the order ``gaitdyn --help`` lists them.
-COMMANDS = ("model", "moments", "passive", "simulate", "replay", "demo")
+COMMANDS = ("model", "moments", "markers", "passive", "simulate", "replay", "demo")
 
 
 class Terminated(KeyboardInterrupt):

@@ -5,10 +5,14 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import find_peaks
 
-from gaitdyn.errors import InputShapeError, NoGaitCycleError
+from gaitdyn.errors import InputShapeError, MissingMarkerError, NoGaitCycleError
+from gaitdyn.mocap import markersets
 from gaitdyn.mocap.trial import Event
 
-__all__ = ["plate_events", "zeni_events", "gait_cycles", "normalise_cycle", "cycles_mean_sd"]
+__all__ = ["plate_events", "zeni_events", "gait_cycles", "stride_outliers", "normalise_cycle", "cycles_mean_sd"]
+
+#: A cycle whose duration is off the trial's median stride by more than this fraction is flagged.
+STRIDE_TOLERANCE = 0.10
 
 
 def _crossings(t, f, threshold):
@@ -28,8 +32,9 @@ def plate_events(trial, *, threshold=20.0, feet=None, min_contact=0.1):
     """Foot strikes and foot offs where a plate's vertical force crosses ``threshold`` (N).
 
     Contacts already running at the first frame, or still running at the last, give only the
-    event that is seen. The foot is the side whose ``feet`` marker (default the detected marker
-    set's heels) is nearest the mean centre of pressure during the contact; 'General' when no
+    event that is seen. The foot is the side whose ``feet`` marker (default a foot marker of the
+    detected marker set, :func:`~gaitdyn.mocap.markersets.foot_labels`) is nearest the mean
+    centre of pressure during the contact; 'General' when no
     foot marker is available.
 
     Parameters
@@ -53,13 +58,10 @@ def plate_events(trial, *, threshold=20.0, feet=None, min_contact=0.1):
     ['Foot Strike', 'Foot Off']
     """
     if feet is None:
-        feet = {}
-        for side, cands in (("Left", ("LHEE", "LANK", "LTOE")), ("Right", ("RHEE", "RANK",
-                                                                          "RTOE"))):
-            for c in cands:
-                if c in trial.markers:
-                    feet[side] = c
-                    break
+        try:
+            feet = markersets.foot_labels(markersets.detect_markerset(trial.markers), trial.markers)
+        except MissingMarkerError:
+            feet = {}
     t = trial.time
     events = []
     for p in trial.forceplates:
@@ -164,6 +166,27 @@ def gait_cycles(events, side):
             "plate_events or zeni_events, or check the side name"
         )
     return list(zip(strikes[:-1], strikes[1:], strict=True))
+
+
+def stride_outliers(cycles, *, tolerance=STRIDE_TOLERANCE):
+    """Which cycles last more than ``tolerance`` (a fraction) off the median stride of all of them.
+
+    ``cycles`` are ``(start, end)`` pairs of any sides (the median is the trial's stride time).
+    A missed or early event makes a cycle too short or too long; such cycles are left out of the
+    means by the moments pipeline, with a line saying so.
+
+    Examples
+    --------
+    >>> stride_outliers([(0.0, 1.1), (1.1, 2.2), (2.2, 3.2), (0.5, 1.52)])
+    [False, False, False, False]
+    >>> stride_outliers([(0.0, 1.1), (1.1, 2.2), (2.2, 3.2), (0.5, 1.4)])  # 0.90 s: 14 % under 1.05 s
+    [False, False, False, True]
+    """
+    durations = np.array([b - a for a, b in cycles], float)
+    if durations.size == 0:
+        return []
+    median = np.median(durations)
+    return [bool(v) for v in np.abs(durations - median) > tolerance * median]
 
 
 def normalise_cycle(time, x, /, start, end, *, n=101):

@@ -14,7 +14,7 @@ import numpy as np
 from gaitdyn.errors import FileFormatError
 from gaitdyn.mocap.opensim import Table
 
-__all__ = ["MAX_ANGLE_DEG", "MAX_FORCE", "MAX_POSITION", "MAX_TORQUE", "check_values", "ground_on", "require"]
+__all__ = ["MAX_ANGLE_DEG", "MAX_FORCE", "MAX_POSITION", "MAX_TORQUE", "check_values", "ground_on"]
 
 MAX_ANGLE_DEG = 360.0  # deg, a coordinate angle
 MAX_POSITION = 100.0  # m, a translation or a centre of pressure
@@ -27,15 +27,6 @@ _KINDS = (
     (re.compile(r"torque|moment"), MAX_TORQUE, "N·m"),
     (re.compile(r"force"), MAX_FORCE, "N"),
 )
-
-
-def require(table: Table, path, names) -> None:
-    """Raise :class:`~gaitdyn.errors.FileFormatError` naming the first of ``names`` not in ``table``."""
-    missing = [n for n in names if n not in table.columns]
-    if missing:
-        raise FileFormatError(f"{path}: no column {missing[0]!r}" + (f" (nor {', '.join(missing[1:3])})"
-                                                                       if len(missing) > 1 else "")
-                              + "; the file must hold every coordinate of the model")
 
 
 def _limit(column: str, in_degrees: bool) -> tuple[float, float, str]:
