@@ -84,8 +84,9 @@ def main(argv) -> int:
         cases = json.load(fh)
     import importlib
 
-    for name in ("gaitdyn.cli", "gaitdyn.commands.model", "gaitdyn.commands.moments", "gaitdyn.commands.replay"):
-        importlib.import_module(name)  # the heavy imports once, before forking
+    for name in ("gaitdyn.cli", "gaitdyn.commands.model", "gaitdyn.commands.moments", "gaitdyn.commands.replay",
+                 "gaitdyn.moments.pipeline", "gaitdyn.moments.outputs", "ezc3d"):
+        importlib.import_module(name)  # the heavy imports (2.4 s of CPU) once, before forking
     results = [run_case(case) for case in cases]
     with open(results_path, "w") as fh:
         json.dump(results, fh)
