@@ -189,6 +189,8 @@ def read_block(path, params):
         fh.seek(max(head[0] - 1, 0) * 512)
         proc = fh.read(4)[3]
     first, n = frame_count(path, params)
+    if n < 0:
+        raise FileFormatError(f"{path}: damaged header: its last frame comes before its first")
     n_points = int(_scalar(params, "POINT", "USED", 0))
     n_analog = int(_scalar(params, "ANALOG", "USED", 0))
     point_rate = _scalar(params, "POINT", "RATE", 0.0)

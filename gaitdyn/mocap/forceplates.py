@@ -205,6 +205,10 @@ def _plate(k, ptype, params, analogs, where):
     if not np.isfinite(axes).all():
         raise FileFormatError(f"{where}: plate {k + 1}: FORCE_PLATFORM:CORNERS do not span a plane")
     sig = analogs[chans].T  # (N, n_ch) in the channels' units
+    if not np.isfinite(sig).all():
+        i, j = np.argwhere(~np.isfinite(sig))[0]
+        raise FileFormatError(f"{where}: plate {k + 1}: analog channel {chans[j] + 1} holds a non-finite sample "
+                              f"(sample {i + 1}); the file's data are damaged")
     if ptype == 4:  # the calibration maps channel values to F (force unit) and M (moment unit) rows
         cal = np.asarray(_value(params, "FORCE_PLATFORM", "CAL_MATRIX", []), float)
         if cal.size < 36 * (k + 1):
