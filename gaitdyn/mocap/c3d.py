@@ -183,6 +183,8 @@ def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
     params, xyz, analog_values, first = _open(path)
     rate = _scalar(params, "POINT", "RATE")
     n = xyz.shape[0]
+    if n == 0:
+        raise FileFormatError(f"{path}: no frames (check the header's first and last frame)")
     markers, outputs, output_units = _points(path, params, xyz)
     analogs, analog_units, analog_rate = _analogs(params, analog_values)
     ratio = analog_rate / rate if analog_rate else 1
