@@ -14,18 +14,45 @@ import sys
 from gaitdyn import __version__
 from gaitdyn.errors import GaitdynError
 
-#: Subcommand modules in gaitdyn.commands, in the order ``gaitdyn --help`` lists them.
-COMMANDS = ("model", "moments", "passive", "replay", "demo")
+#: Subcommand -> one-line help, in the order ``gaitdyn --help`` lists them. Each is the module
+#: ``gaitdyn.commands.<name>``, imported only when its command is parsed (``gaitdyn --help`` stays fast).
+COMMANDS = {
+    "model": "build a subject-specific URDF from height, mass and sex",
+    "moments": "net joint moments, reactions and plots from motion capture",
+    "passive": "passive dynamic walking: periodic gait, stability, slope sweep",
+    "replay": "replay a trajectory in 3-D (meshcat): an HTML file, or a live viewer on 127.0.0.1",
+    "demo": "run gaitdyn's main job on built-in data",
+    "batch": "joint moments of many trials in parallel (Dask): per-trial results and group tables",
+}
+
+
+class _LazySubcommands(argparse._SubParsersAction):
+    """Subparsers listed by name and help; the chosen one's module is imported and its parser built on use."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        name = values[0]
+        if name in COMMANDS and not self._name_parser_map[name].get_default("_run"):
+            del self._name_parser_map[name]
+            module = importlib.import_module(f"gaitdyn.commands.{name}")
+            module.add_parser(self).set_defaults(_run=module.run)
+        super().__call__(parser, namespace, values, option_string)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every subcommand registered."""
+    """The argument parser: every subcommand listed, each built in full only when it is parsed.
+
+    Examples
+    --------
+    >>> args = build_parser().parse_args(["model", "--height", "1.8", "--mass", "70"])
+    >>> args.command, args.height
+    ('model', 1.8)
+    """
     parser = argparse.ArgumentParser(prog="gaitdyn", description="Dynamics of human walking.")
+    parser.register("action", "parsers", _LazySubcommands)
     parser.add_argument("--version", action="version", version=f"gaitdyn {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name in COMMANDS:
-        module = importlib.import_module(f"gaitdyn.commands.{name}")
-        module.add_parser(sub).set_defaults(_run=module.run)
+    for name, help_text in COMMANDS.items():
+        sub.add_parser(name, help=help_text)
     return parser
 
 

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import find_peaks
 
 from gaitdyn.errors import InputShapeError, NoGaitCycleError
 from gaitdyn.mocap.trial import Event
 
-__all__ = ["plate_events", "zeni_events", "gait_cycles", "normalise_cycle", "cycles_mean_sd"]
+__all__ = ["plate_events", "zeni_events", "unmatched", "gait_cycles", "normalise_cycle", "cycles_mean_sd"]
 
 
 def _crossings(t, f, threshold):
@@ -73,7 +72,7 @@ def plate_events(trial, *, threshold=20.0, feet=None, min_contact=0.1):
         for a, b in zip(ups, downs, strict=False):
             if b - a < min_contact:
                 continue
-            sel = (t >= a) & (t <= b)
+            sel = slice(np.searchsorted(t, a, side="left"), np.searchsorted(t, b, side="right"))  # t >= a, t <= b
             side = "General"
             cop = p.cop[sel]
             good = np.isfinite(cop).all(axis=1)
@@ -124,6 +123,8 @@ def zeni_events(time, heel, toe, pelvis, *, side="Right", min_interval=0.4, prom
     >>> [(e.label, round(e.time, 2)) for e in ev][:2]
     [('Foot Strike', 0.25), ('Foot Off', 0.75)]
     """
+    from scipy.signal import find_peaks
+
     time = np.asarray(time, float)
     rate = 1.0 / np.median(np.diff(time))
     dist = max(1, int(min_interval * rate))
@@ -141,6 +142,36 @@ def zeni_events(time, heel, toe, pelvis, *, side="Right", min_interval=0.4, prom
         shift = np.where(den != 0, 0.5 * (y0 - y2) / np.where(den == 0, 1, den), 0.0)
         out += [Event(label, side, float(t)) for t in time[idx] + shift / rate]
     return sorted(out, key=lambda e: e.time)
+
+
+def unmatched(events, reference, *, window: float) -> list[Event]:
+    """The ``events`` with no ``reference`` event of the same label and context within ``window`` s.
+
+    Each kind's reference times are sorted once and every event finds its nearest neighbour by
+    binary search: O((E + R) log R) for E events and R reference events, not E x R.
+
+    Examples
+    --------
+    >>> plate = [Event("Foot Strike", "Right", 1.00)]
+    >>> zeni = [Event("Foot Strike", "Right", 1.05), Event("Foot Strike", "Right", 2.1),
+    ...         Event("Foot Strike", "Left", 1.0)]
+    >>> [(e.context, e.time) for e in unmatched(zeni, plate, window=0.15)]
+    [('Right', 2.1), ('Left', 1.0)]
+    """
+    times: dict[tuple[str, str], np.ndarray] = {}
+    for e in reference:
+        times.setdefault((e.label, e.context), []).append(e.time)
+    times = {k: np.sort(v) for k, v in times.items()}
+    out = []
+    for e in events:
+        ref = times.get((e.label, e.context))
+        if ref is not None:
+            i = np.searchsorted(ref, e.time)
+            near = ref[max(i - 1, 0):i + 1]
+            if (np.abs(near - e.time) < window).any():
+                continue
+        out.append(e)
+    return out
 
 
 def gait_cycles(events, side):
@@ -169,6 +200,24 @@ def gait_cycles(events, side):
 def normalise_cycle(time, x, /, start, end, *, n=101):
     """Resample a signal over one cycle to ``n`` points, 0–100 % (linear interpolation).
 
+    The same values as :func:`numpy.interp` column by column, in one vectorised step over the
+    samples that bracket the cycle only (the cost does not grow with the trial's length).
+
+    Parameters
+    ----------
+    time : ndarray, shape (N,)
+        Increasing sample times, s.
+    x : ndarray, shape (N, ...)
+        The signal (any trailing shape; NaN stays NaN where a neighbouring sample is NaN).
+    start, end : float
+        The cycle, s, inside ``time``.
+    n : int, keyword-only
+        Points from 0 to 100 % of the cycle.
+
+    Returns
+    -------
+    ndarray, shape (n, ...)
+
     Examples
     --------
     >>> import numpy as np
@@ -183,8 +232,19 @@ def normalise_cycle(time, x, /, start, end, *, n=101):
     if start < time[0] or end > time[-1] or end <= start:
         raise NoGaitCycleError(f"cycle {start}–{end} s lies outside the data {time[0]}–{time[-1]}")
     tn = np.linspace(start, end, n)
+    # j: the last sample at or before each point (np.interp's bracket); the last sample stands alone
+    j = np.clip(np.searchsorted(time, tn, side="right") - 1, 0, len(time) - 1)
+    last = j == len(time) - 1
+    k = np.where(last, j, j + 1)
     flat = x.reshape(x.shape[0], -1)
-    out = np.stack([np.interp(tn, time, flat[:, j]) for j in range(flat.shape[1])], axis=1)
+    t0, t1, f0, f1 = time[j, None], time[k, None], flat[j], flat[k]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = (f1 - f0) / (t1 - t0)
+        out = slope * (tn[:, None] - t0) + f0
+        retry = slope * (tn[:, None] - t1) + f1  # np.interp's second try where the first gave NaN
+    out = np.where(np.isnan(out), retry, out)
+    out = np.where(np.isnan(out) & (f0 == f1), f0, out)
+    out = np.where(last[:, None] | (tn[:, None] == t0), f0, out)
     return out.reshape((n,) + x.shape[1:])
 
 
