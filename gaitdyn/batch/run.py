@@ -1,0 +1,237 @@
+"""The batch engine: trials on Dask distributed, skipped when done, failures isolated, tables at the end.
+
+By default an embedded :class:`distributed.LocalCluster` runs the trials: worker processes (one
+per core, one thread each, a memory limit each), bound to 127.0.0.1, with the dashboard on
+127.0.0.1 when bokeh is installed. ``scheduler="tcp://host:8786"`` sends the same work to a
+running Dask cluster instead; its workers must import this gaitdyn and see the same files.
+
+A trial whose folder holds a complete result of the same settings for an input of the same
+SHA-256 is skipped; a trial that raises becomes a row of ``failures.csv``; a worker that dies
+takes only its trial in flight with it (Dask reruns it elsewhere, and counts it failed if workers
+keep dying on it). After the run the output folder holds
+
+``<trial>/``
+    each trial's result (:mod:`gaitdyn.batch.trial`);
+``failures.csv``
+    ``trial, error`` (one line each; only the header when none failed);
+``cycles.parquet``, ``summary.csv``, ``group.csv``, ``group_moments.png``, ``group_angles.png``
+    over every completed trial (:mod:`gaitdyn.batch.tables`).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from gaitdyn.batch import adapter, tables
+from gaitdyn.batch.sources import TrialSource
+from gaitdyn.batch.trial import CHECKSUM, CYCLES, STAGING, SUMMARY, TrialOutcome, is_done, process_trial, sha256
+from gaitdyn.io import OutputError
+
+
+@dataclass
+class BatchReport:
+    """What a batch did.
+
+    Attributes
+    ----------
+    processed : list of TrialOutcome
+        Trials run this time (successes and failures).
+    skipped : list of str
+        Trials whose result was there already.
+    failed : dict of str to str
+        Trial -> one-line error.
+    seconds : float
+        Wall time of the run, s.
+    dashboard : str or None
+        The Dask dashboard's address, when one ran.
+    outputs : dict of str to Path
+        The batch-level files written.
+    """
+
+    processed: list = field(default_factory=list)
+    skipped: list = field(default_factory=list)
+    failed: dict = field(default_factory=dict)
+    seconds: float = 0.0
+    dashboard: str | None = None
+    outputs: dict = field(default_factory=dict)
+
+
+@contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None, memory_limit="auto"):
+    """A Dask client: on the cluster at ``scheduler``, else on an embedded LocalCluster.
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        ``tcp://host:port`` of a running scheduler.
+    workers : int, optional
+        Embedded cluster only: worker processes (default: the usable cores).
+    memory_limit : str or int
+        Embedded cluster only: per worker (``"auto"``: the machine's memory shared among them, or e.g. ``"2GiB"``).
+
+    Yields
+    ------
+    distributed.Client
+    """
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout="20s")
+        except OSError as exc:
+            raise OutputError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from exc
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    import importlib.util
+
+    n = workers or len(os.sched_getaffinity(0))
+    dashboard = "127.0.0.1:0" if importlib.util.find_spec("bokeh") else None
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, memory_limit=memory_limit,
+                      host="127.0.0.1", dashboard_address=dashboard, silence_logs=logging.ERROR) as cluster, \
+            Client(cluster) as client:
+        yield client
+
+
+def _progress(total: int, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="trial", file=sys.stderr, disable=not enabled, dynamic_ncols=True, smoothing=0.1)
+
+
+def _collect_tables(trials: list[TrialSource], out: Path) -> dict[str, Path]:
+    """Write the batch tables and group plots over every trial with a complete result."""
+    import pyarrow.parquet as pq
+
+    from gaitdyn.io import atomic_write
+
+    parts, summary = [], []
+    for t in trials:
+        folder = out / t.trial
+        if not (folder / CYCLES).is_file() or not (folder / SUMMARY).is_file():
+            continue
+        parts.append((t.trial, t.subject, t.condition, pq.read_table(folder / CYCLES)))
+        summary.append({"trial": t.trial, "subject": t.subject, "condition": t.condition,
+                        **json.loads((folder / SUMMARY).read_text())})
+    if not parts:
+        return {}
+    written = {"cycles": out / "cycles.parquet", "summary": out / "summary.csv", "group": out / "group.csv"}
+    long = tables.long_table(parts)
+    with atomic_write(written["cycles"], "wb") as fh:
+        pq.write_table(long, fh)
+    tables.write_csv(written["summary"], summary)
+    means = tables.trial_means(long)
+    tables.write_csv(written["group"], tables.group_table(means).to_pylist())
+    from gaitdyn.viz.group_plots import plot_group_curves
+
+    for key, suffix, unit in (("group_moments_png", "_moment_Nm_per_kg", "N·m/kg"),
+                              ("group_angles_png", "_deg", "deg")):
+        curves = tables.group_curves(means, suffix)
+        if curves:
+            written[key] = out / f"{key.removesuffix('_png')}.png"
+            plot_group_curves(curves, units=unit, path=written[key], title="mean ± SD over trials")
+    return written
+
+
+def run_batch(trials: list[TrialSource], out: str | Path, *, options: dict | None = None, plots: bool = True,
+              scheduler: str | None = None, workers: int | None = None, memory_limit="auto",
+              progress: bool = True, say=print) -> BatchReport:
+    """Run the moments pipeline on every trial not done yet, then write the batch tables.
+
+    Parameters
+    ----------
+    trials : list of TrialSource
+        :func:`gaitdyn.batch.sources.collect_trials`.
+    out : path
+        Output folder (created if missing; its parent must exist).
+    options : dict, optional
+        ``compute_moments`` keywords for every trial (:func:`gaitdyn.batch.adapter.check_options`).
+    plots : bool
+        Each trial's PNG plots, as ``gaitdyn moments`` writes them.
+    scheduler, workers, memory_limit
+        See :func:`dask_client`.
+    progress : bool
+        A progress bar on stderr: done, failed, remaining, time left.
+    say : callable
+        Where the one-line messages go (the dashboard's address, what was skipped).
+
+    Returns
+    -------
+    BatchReport
+
+    Examples
+    --------
+    >>> from gaitdyn.batch.sources import collect_trials
+    >>> report = run_batch(collect_trials(["trials/"]), "results/")  # doctest: +SKIP
+    >>> len(report.failed)  # doctest: +SKIP
+    0
+    """
+    t_start = time.perf_counter()
+    options = adapter.check_options(options)
+    out = Path(out)
+    if not out.resolve().parent.is_dir():
+        raise OutputError(f"output folder {out.parent} does not exist")
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"output {out} is a file, not a folder")
+    staging = out / STAGING
+    shutil.rmtree(staging, ignore_errors=True)  # what an interrupted run left: incomplete by construction
+    staging.mkdir(parents=True)
+    report = BatchReport()
+    todo = []
+    for t in trials:
+        if is_done(out / t.trial, adapter.settings_text(options, t, plots), sha256(t.path)):
+            report.skipped.append(t.trial)
+        else:
+            todo.append(t)
+    if report.skipped:
+        say(f"{len(report.skipped)} trial(s) done already (same settings and input {CHECKSUM}): skipped")
+    if todo:
+        _run(todo, out, options, plots, scheduler, workers, memory_limit, progress, say, report)
+    failed = [{"trial": o.trial, "error": o.error} for o in report.processed if o.error]
+    report.failed = {r["trial"]: r["error"] for r in failed}
+    tables.write_csv(out / "failures.csv", failed, fields=["trial", "error"])
+    report.outputs = {"failures": out / "failures.csv", **_collect_tables(trials, out)}
+    shutil.rmtree(staging, ignore_errors=True)
+    report.seconds = time.perf_counter() - t_start
+    return report
+
+
+def _run(todo, out, options, plots, scheduler, workers, memory_limit, progress, say, report) -> None:
+    from distributed import as_completed
+
+    with dask_client(scheduler, workers, memory_limit) as client:
+        if "dashboard" in client.scheduler_info().get("services", {}):
+            say(f"Dask dashboard: {client.dashboard_link}")
+        futures = client.map(process_trial, todo, out=out, options=options, plots=plots, pure=False)
+        names = {f.key: t.trial for f, t in zip(futures, todo, strict=True)}
+        bar = _progress(len(todo), progress)
+        done = failed = 0
+        try:
+            for fut in as_completed(futures):
+                try:
+                    outcome = fut.result()
+                except Exception as exc:  # the worker died on it (KilledWorker) or the cluster lost it
+                    outcome = TrialOutcome(names[fut.key], f"{type(exc).__name__}: worker lost while running it "
+                                           f"(killed, or over its memory limit): {exc}".splitlines()[0])
+                report.processed.append(outcome)
+                done, failed = done + (outcome.error is None), failed + (outcome.error is not None)
+                bar.set_postfix_str(f"done {done}, failed {failed}, remaining {len(todo) - done - failed}")
+                bar.update()
+                fut.release()
+        except KeyboardInterrupt:
+            client.cancel(futures)
+            bar.close()
+            say(f"interrupted: {done} trial(s) done, {len(todo) - done - failed} not finished (rerun to resume)")
+            raise
+        bar.close()

@@ -1,0 +1,164 @@
+"""The batch's tables: every cycle in one long Parquet table, one summary row per trial, group curves.
+
+``cycles.parquet`` (long format, one row per value)
+    ``trial, subject, condition, side`` (``r``/``l``), ``cycle`` (1, 2, ... per side, in time
+    order), ``percent`` (0-100 of the gait cycle), ``variable`` (the ``moments.csv`` column without
+    its side: ``knee_extension_moment_Nm_per_kg``), ``value`` (in the variable's unit). Kinematic
+    variables come over every cycle, kinetic ones over the cycles whose stance lies on a plate.
+``summary.csv``
+    per trial: ``speed_m_s`` (the mid-hip's mean forward speed: least-squares slope of its X),
+    ``cadence_steps_min`` (120 / the mean stride time), ``stance_pct_<side>`` (foot strike to
+    foot off over the cycle, mean over the cycles), cycle counts, and ``peak_<column>``: the
+    largest value of the trial's mean curve of each moment per kg (positive = the direction the
+    column names, e.g. extension), N m/kg.
+``group.csv``
+    per condition, side, variable and percent: the mean and SD (ddof 1) over trials of each
+    trial's mean curve, and the number of trials.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+
+from gaitdyn.batch import adapter
+
+PERCENT = np.arange(101, dtype=np.int16)
+_SIDE_NAMES = {"r": "Right", "l": "Left"}
+
+
+def trial_table(result):
+    """One trial's long table: ``side, cycle, percent, variable, value`` (pyarrow.Table).
+
+    Examples
+    --------
+    >>> t = trial_table(compute_moments("walk.c3d"))  # doctest: +SKIP
+    >>> t.column_names  # doctest: +SKIP
+    ['side', 'cycle', 'percent', 'variable', 'value']
+    """
+    import pyarrow as pa
+
+    cycles = adapter.cycles(result)
+    parts = {"side": [], "cycle": [], "variable": [], "value": []}
+    variables: list[str] = []
+    for column, sides in adapter.curves(result).items():
+        k, variable = adapter.split_column(column)
+        for side_name, arr in sides.items():
+            all_cycles = cycles[side_name]
+            on_plate = [i for i, c in enumerate(all_cycles) if c[2]]
+            numbers = np.arange(1, len(all_cycles) + 1) if len(arr) == len(all_cycles) else np.add(on_plate, 1)
+            if variable not in variables:
+                variables.append(variable)
+            parts["side"].append(np.full(arr.size, k))
+            parts["cycle"].append(np.repeat(numbers.astype(np.int32), arr.shape[1]))
+            parts["variable"].append(np.full(arr.size, variables.index(variable), np.int32))
+            parts["value"].append(arr.ravel())
+    if not parts["value"]:
+        return pa.table({"side": pa.array([], pa.string()), "cycle": pa.array([], pa.int32()),
+                         "percent": pa.array([], pa.int16()), "variable": pa.array([], pa.string()),
+                         "value": pa.array([], pa.float64())})
+    n = sum(len(v) for v in parts["value"])
+    return pa.table({
+        "side": pa.array(np.concatenate(parts["side"])).dictionary_encode(),
+        "cycle": np.concatenate(parts["cycle"]),
+        "percent": np.tile(PERCENT, n // len(PERCENT)),
+        "variable": pa.DictionaryArray.from_arrays(np.concatenate(parts["variable"]), variables),
+        "value": np.concatenate(parts["value"]),
+    })
+
+
+def trial_summary(result) -> dict:
+    """One trial's summary row (see the module docstring): speed, cadence, stance %, peak moments."""
+    cycles = adapter.cycles(result)
+    time = np.asarray(result.time, float)
+    hips = [result.landmarks[s]["hip"][:, 0] for s in ("Right", "Left") if s in result.landmarks]
+    row = {"mass_kg": float(result.mass), "height_m": float(result.height), "duration_s": float(time[-1] - time[0]),
+           "speed_m_s": float(np.polyfit(time, np.mean(hips, axis=0), 1)[0]) if hips else math.nan}
+    strides = [t1 - t0 for side in cycles.values() for t0, t1, _ in side]
+    row["cadence_steps_min"] = 120.0 / float(np.mean(strides)) if strides else math.nan
+    for side, rows in cycles.items():
+        k = side[0].lower()
+        offs = np.sort([e.time for e in result.events if e.label == "Foot Off" and e.context == side])
+        stance = []
+        for t0, t1, _ in rows:
+            i = np.searchsorted(offs, t0, side="right")
+            if i < len(offs) and offs[i] < t1:
+                stance.append(100.0 * (offs[i] - t0) / (t1 - t0))
+        row[f"cycles_{k}"] = len(rows)
+        row[f"cycles_on_plate_{k}"] = sum(c[2] for c in rows)
+        row[f"stance_pct_{k}"] = float(np.mean(stance)) if stance else math.nan
+    for column, sides in adapter.curves(result).items():
+        if column.endswith("_moment_Nm_per_kg"):
+            (arr,) = sides.values()
+            row[f"peak_{column}"] = float(arr.mean(axis=0).max())
+    return row
+
+
+def long_table(parts):
+    """The batch's long table from ``(trial, subject, condition, table)`` of each trial (pyarrow.Table)."""
+    import pyarrow as pa
+
+    tables = []
+    for trial, subject, condition, table in parts:
+        n = table.num_rows
+        labels = {"trial": trial, "subject": subject, "condition": condition}
+        cols = {k: pa.DictionaryArray.from_arrays(np.zeros(n, np.int32), [v]) for k, v in labels.items()}
+        tables.append(pa.table({**cols, **{c: table[c].combine_chunks() for c in table.column_names}}))
+    if not tables:
+        return None
+    return pa.concat_tables([t.unify_dictionaries() for t in tables], promote_options="permissive").unify_dictionaries()
+
+
+def trial_means(long):
+    """Each trial's mean curve over its cycles: ``trial, condition, side, variable, percent, value``."""
+    import pyarrow as pa
+
+    keys = ["trial", "condition", "side", "variable", "percent"]
+    means = long.group_by(keys, use_threads=False).aggregate([("value", "mean")]).rename_columns([*keys, "value"])
+    return pa.table({k: means[k].cast(pa.string()) if k != "percent" else means[k] for k in keys}
+                    | {"value": means["value"]})
+
+
+def group_table(means):
+    """Per condition, side, variable and percent: mean, SD (ddof 1) and count over the trials' mean curves."""
+    import pyarrow.compute as pc
+
+    keys = ["condition", "side", "variable", "percent"]
+    g = means.group_by(keys, use_threads=False).aggregate(
+        [("value", "mean"), ("value", "stddev", pc.VarianceOptions(ddof=1)), ("value", "count")])
+    g = g.rename_columns([*keys, "mean", "sd", "n_trials"]).select([*keys, "mean", "sd", "n_trials"])
+    return g.sort_by([(k, "ascending") for k in keys])
+
+
+def group_curves(means, suffix: str) -> dict[str, dict[str, np.ndarray]]:
+    """``{"<variable> (<side>)": {condition: (n_trials, 101)}}`` of the variables ending in ``suffix``."""
+    import pyarrow.compute as pc
+
+    out: dict[str, dict[str, np.ndarray]] = {}
+    means = means.filter(pc.ends_with(means["variable"], suffix))
+    rows = means.sort_by([("variable", "ascending"), ("side", "descending"), ("condition", "ascending"),
+                          ("trial", "ascending"), ("percent", "ascending")]).to_pydict()
+    curves: dict[tuple[str, str, str], dict[str, list]] = {}
+    for variable, side, condition, trial, value in zip(rows["variable"], rows["side"], rows["condition"],
+                                                       rows["trial"], rows["value"], strict=True):
+        if variable.endswith(suffix):
+            curves.setdefault((variable, side, condition), {}).setdefault(trial, []).append(value)
+    for (variable, side, condition), per_trial in curves.items():
+        panel = f"{variable.removesuffix(suffix).replace('_', ' ')} ({_SIDE_NAMES.get(side, side).lower()})"
+        out.setdefault(panel, {})[condition] = np.array(list(per_trial.values()))
+    return out
+
+
+def write_csv(path, rows: list[dict], fields: list[str] | None = None) -> None:
+    """Rows of dicts as CSV (columns ``fields``, default in first-seen order), written atomically."""
+    from gaitdyn.io import atomic_write
+
+    fields = list(fields or [])
+    for r in rows:
+        fields += [k for k in r if k not in fields]
+    with atomic_write(path, "w") as fh:
+        w = csv.DictWriter(fh, fieldnames=fields, lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)

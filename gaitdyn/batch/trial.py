@@ -1,0 +1,134 @@
+"""One trial of a batch, as a worker runs it: moments, result folder, per-trial tables.
+
+A trial's folder ``<output>/<trial>/`` holds what ``gaitdyn moments`` writes, plus
+
+``settings.json``
+    the options it was computed with (and the gaitdyn version);
+``input.sha256``
+    the SHA-256 of the input file (``sha256sum`` format);
+``cycles.parquet``, ``summary.json``
+    its rows of the batch's long table and summary table (:mod:`gaitdyn.batch.tables`).
+
+The folder is assembled in ``<output>/.gaitdyn-batch/`` (through :func:`gaitdyn.io.output_dir`)
+and moved into place whole, so it is either absent, the previous complete result, or the new
+complete one; an interrupted worker leaves only staging folders, removed by the next run.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import time
+import uuid
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from gaitdyn.batch import adapter
+from gaitdyn.batch.sources import TrialSource
+from gaitdyn.io import OUTPUT_MARK, OutputError
+
+SETTINGS = "settings.json"
+CHECKSUM = "input.sha256"
+CYCLES = "cycles.parquet"
+SUMMARY = "summary.json"
+#: The batch's private folder inside the output: staging folders and replaced results.
+STAGING = ".gaitdyn-batch"
+
+
+@dataclass
+class TrialOutcome:
+    """What became of one trial: ``error`` is None on success, else its one-line message."""
+
+    trial: str
+    error: str | None = None
+    seconds: float = 0.0
+    worker: str = field(default_factory=lambda: f"{os.uname().nodename}:{os.getpid()}")
+
+
+def sha256(path: str | Path) -> str:
+    """Hex SHA-256 of a file, read in 1 MiB blocks.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "x"; _ = p.write_bytes(b"abc")
+    >>> sha256(p)[:16]
+    'ba7816bf8f01cfea'
+    """
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def is_done(folder: Path, settings: str, checksum: str) -> bool:
+    """Whether ``folder`` is a complete result of these settings for the input with this checksum."""
+    try:
+        return ((folder / OUTPUT_MARK).is_file() and (folder / CYCLES).is_file() and (folder / SUMMARY).is_file()
+                and (folder / SETTINGS).read_text() == settings
+                and (folder / CHECKSUM).read_text().split()[0] == checksum)
+    except (OSError, IndexError):
+        return False
+
+
+def _install(staging: Path, final: Path) -> None:
+    """Move a complete staging folder to ``final``, replacing a previous gaitdyn result there."""
+    final.parent.mkdir(parents=True, exist_ok=True)
+    old = None
+    if final.exists():
+        if not (final.is_dir() and (not any(final.iterdir()) or (final / OUTPUT_MARK).exists())):
+            raise OutputError(f"{final} exists and is not a gaitdyn output folder")
+        old = staging.with_name(staging.name + ".old")
+        os.replace(final, old)
+    os.replace(staging, final)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def process_trial(source: TrialSource, out: str | Path, options: dict, plots: bool = True) -> TrialOutcome:
+    """Run one trial and install its result folder; never raises for a bad trial.
+
+    Parameters
+    ----------
+    source : TrialSource
+    out : path
+        The batch's output folder (it holds :data:`STAGING`).
+    options : dict
+        :func:`gaitdyn.batch.adapter.check_options`' keywords.
+    plots : bool
+        Write the PNG plots, as ``gaitdyn moments`` does by default.
+
+    Returns
+    -------
+    TrialOutcome
+        ``error`` is the exception's type and first line when the trial failed.
+
+    Examples
+    --------
+    >>> process_trial(TrialSource(Path("missing.c3d"), "m", "s"), ".", {}).error[:17]  # doctest: +SKIP
+    'FileNotFoundError'
+    """
+    import pyarrow.parquet as pq
+
+    from gaitdyn.batch.tables import trial_summary, trial_table
+
+    t0 = time.perf_counter()
+    out = Path(out)
+    staging = out / STAGING / uuid.uuid4().hex
+    try:
+        checksum = sha256(source.path)
+        result = adapter.compute(source, options)
+        adapter.write_result(result, staging, plots)
+        pq.write_table(trial_table(result), staging / CYCLES)
+        (staging / SUMMARY).write_text(json.dumps(trial_summary(result), indent=2) + "\n")
+        (staging / CHECKSUM).write_text(f"{checksum}  {source.path.name}\n")
+        (staging / SETTINGS).write_text(adapter.settings_text(options, source, plots))
+        _install(staging, out / source.trial)
+    except Exception as exc:  # a bad trial is a row of failures.csv, not the end of the batch
+        shutil.rmtree(staging, ignore_errors=True)
+        first = (str(exc).strip().splitlines() or [""])[0]
+        return TrialOutcome(source.trial, f"{type(exc).__name__}: {first}", time.perf_counter() - t0)
+    return TrialOutcome(source.trial, None, time.perf_counter() - t0)
