@@ -1,0 +1,100 @@
+"""The batch's parts without a cluster: sources, the lazy CLI, linear-time cycle and event steps."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from gaitdyn.batch.sources import BatchSourceError, collect_trials
+from gaitdyn.cli import COMMANDS, build_parser
+from gaitdyn.mocap.events import normalise_cycle, unmatched
+from gaitdyn.mocap.trial import Event
+
+
+def _touch(path):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(b"")
+    return path
+
+
+def test_sources_folders_globs_manifest_subjects(tmp_path):
+    for s in ("s01", "s02"):
+        _touch(tmp_path / "lab" / s / "walk_1.c3d")
+    _touch(tmp_path / "lab" / "s02" / "notes.txt")
+    (tmp_path / "subjects.csv").write_text("subject,mass,height,condition\ns01,70,1.75,pre\n")
+    trials = collect_trials([tmp_path / "lab"], tmp_path / "subjects.csv")
+    assert [(t.trial, t.subject, t.condition, t.mass, t.height) for t in trials] == [
+        ("s01/walk_1", "s01", "pre", 70.0, 1.75), ("s02/walk_1", "s02", "all", None, None)]
+    assert [t.trial for t in collect_trials([str(tmp_path / "lab" / "*" / "walk_*.c3d")])] == [
+        "s01/walk_1", "s02/walk_1"]
+    (tmp_path / "lab" / "m.csv").write_text("path,subject,condition,mass,height,static\n"
+                                            "s01/walk_1.c3d,A,fast,71.5,,\n")
+    (t,) = collect_trials([tmp_path / "lab" / "m.csv"])
+    assert (t.trial, t.subject, t.condition, t.mass, t.height) == ("s01/walk_1", "A", "fast", 71.5, None)
+
+
+@pytest.mark.parametrize("manifest, message", [
+    ("path,subject\nnope.c3d,A\n", "no file"),
+    ("subject\nA\n", "missing column(s) path"),
+    ("path,mass\ns01/walk_1.c3d,heavy\n", "mass 'heavy' is not a number"),
+    ("path,static\ns01/walk_1.c3d,s01/static.c3d\n", "static trial"),
+    ("path\ns01/walk_1.c3d\ns01/walk_1.c3d\n", "share the result folder"),
+])
+def test_sources_refuse_what_they_cannot_know(tmp_path, manifest, message):
+    _touch(tmp_path / "s01" / "walk_1.c3d")
+    (tmp_path / "m.csv").write_text(manifest)
+    with pytest.raises(BatchSourceError, match="line|column|share") as err:
+        collect_trials([tmp_path / "m.csv"])
+    assert message in str(err.value)
+    with pytest.raises(BatchSourceError, match="no C3D file"):
+        collect_trials([tmp_path / "nothing_*.c3d"])
+
+
+def test_help_lists_every_command_and_imports_nothing_heavy():
+    code = ("import sys\nfrom gaitdyn.cli import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in ('pinocchio', 'scipy', 'casadi', 'matplotlib', 'ezc3d', 'dask', 'distributed',"
+            " 'pyarrow', 'meshcat', 'numpy') if m in sys.modules))")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    *help_lines, imported = run.stdout.strip().splitlines()
+    assert imported == "[]"
+    text = "\n".join(help_lines)
+    assert all(name in text for name in COMMANDS)
+
+
+def test_each_command_module_says_what_the_listing_says():
+    import argparse
+    import importlib
+
+    for name, help_text in COMMANDS.items():
+        sub = argparse.ArgumentParser().add_subparsers()
+        importlib.import_module(f"gaitdyn.commands.{name}").add_parser(sub)
+        (action,) = sub._choices_actions
+        assert action.help == help_text, name
+    args = build_parser().parse_args(["batch", "data/", "-o", "out", "--workers", "3"])
+    assert (args.command, args.sources, args.workers, args._run.__module__) == (
+        "batch", ["data/"], 3, "gaitdyn.commands.batch")
+
+
+def test_normalise_cycle_is_numpy_interp_bit_for_bit():
+    rng = np.random.default_rng(7)
+    for k in range(200):
+        t = np.arange(300) / 100.0 if k % 2 else np.unique(rng.uniform(0, 3, 300))
+        x = rng.normal(size=(len(t), 3, 2))
+        x[rng.uniform(size=x.shape) < 0.05] = np.nan
+        a, b = np.sort(rng.uniform(t[0], t[-1], 2)) if k % 5 else (t[0], t[-1])
+        expected = np.stack([np.interp(np.linspace(a, b, 101), t, col) for col in x.reshape(len(t), -1).T], 1)
+        np.testing.assert_array_equal(normalise_cycle(t, x, a, b), expected.reshape(101, 3, 2))
+
+
+def test_unmatched_agrees_with_the_pairwise_search():
+    rng = np.random.default_rng(3)
+    kinds = [("Foot Strike", "Right"), ("Foot Off", "Right"), ("Foot Strike", "Left")]
+    for _ in range(50):
+        ev = [Event(*kinds[i], float(t)) for i, t in zip(rng.integers(0, 3, 40), rng.uniform(0, 20, 40),
+                                                          strict=True)]
+        ref = [Event(*kinds[i], float(t)) for i, t in zip(rng.integers(0, 3, 30), rng.uniform(0, 20, 30),
+                                                           strict=True)]
+        brute = [e for e in ev if not any(r.label == e.label and r.context == e.context and abs(r.time - e.time) < 0.3
+                                          for r in ref)]
+        assert unmatched(ev, ref, window=0.3) == brute
