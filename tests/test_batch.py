@@ -38,6 +38,8 @@ RESULT_FILES = {"moments.csv", "cycles.csv", "moments.sto", "ik.mot", "grf.mot",
 def lab(tmp_path_factory):
     """Distinct trials, their ``gaitdyn moments`` references, and a manifest of 10 copies."""
     root = tmp_path_factory.mktemp("batch")
+    (root / "gen").mkdir()
+    (root / "ref").mkdir()
     distinct, truth = {}, {}
     for name, (h, m, speed, cadence, seed) in SUBJECTS.items():
         tr = generate_trial(h, m, speed=speed, cadence=cadence, seed=seed)
@@ -160,6 +162,19 @@ def test_broken_files_are_isolated(lab, capsys):
     _no_debris(out)
 
 
+def test_embedded_cluster_listens_on_loopback_only():
+    import psutil
+
+    from gaitdyn.batch.run import dask_client
+
+    with dask_client(workers=1) as client:
+        client.wait_for_workers(1)
+        procs = [psutil.Process(), *psutil.Process().children(recursive=True)]
+        listening = {c.laddr for p in procs for c in p.net_connections("tcp") if c.status == psutil.CONN_LISTEN}
+    assert len(listening) >= 3  # scheduler, its HTTP server, the worker (and its nanny)
+    assert {addr.ip for addr in listening} == {"127.0.0.1"}
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -210,8 +225,11 @@ def test_external_cluster_gives_the_same_results(lab, cluster):
     _same_as_moments(lab, out)
     _no_debris(out)
     embedded = lab["root"] / "out_embedded"
-    if embedded.exists():  # the same long table as the embedded cluster's
-        assert pq.read_table(out / "cycles.parquet").equals(pq.read_table(embedded / "cycles.parquet"))
+    if embedded.exists():  # the same long table as the embedded cluster's (NaN where a variable is undefined)
+        a, b = (pq.read_table(o / "cycles.parquet").to_pydict() for o in (out, embedded))
+        assert a.keys() == b.keys()
+        for column in a:
+            np.testing.assert_array_equal(np.asarray(a[column]), np.asarray(b[column]), err_msg=column)
 
 
 def test_killed_worker_then_rerun(lab, cluster):

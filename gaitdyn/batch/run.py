@@ -1,9 +1,10 @@
 """The batch engine: trials on Dask distributed, skipped when done, failures isolated, tables at the end.
 
 By default an embedded :class:`distributed.LocalCluster` runs the trials: worker processes (one
-per core, one thread each, a memory limit each), bound to 127.0.0.1, with the dashboard on
-127.0.0.1 when bokeh is installed. ``scheduler="tcp://host:8786"`` sends the same work to a
-running Dask cluster instead; its workers must import this gaitdyn and see the same files.
+per core, one thread each, a memory limit each), every server bound to 127.0.0.1; the dashboard's
+address is printed when bokeh (which serves its pages) is installed. ``scheduler="tcp://host:8786"``
+sends the same work to a running Dask cluster instead; its workers must import this gaitdyn and
+see the same files.
 
 A trial whose folder holds a complete result of the same settings for an input of the same
 SHA-256 is skipped; a trial that raises becomes a row of ``failures.csv``; a worker that dies
@@ -94,12 +95,10 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, memory
         finally:
             client.close()
         return
-    import importlib.util
-
     n = workers or len(os.sched_getaffinity(0))
-    dashboard = "127.0.0.1:0" if importlib.util.find_spec("bokeh") else None
+    # the scheduler's HTTP server runs with or without bokeh (which adds the dashboard pages): on 127.0.0.1
     with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, memory_limit=memory_limit,
-                      host="127.0.0.1", dashboard_address=dashboard, silence_logs=logging.ERROR) as cluster, \
+                      host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR) as cluster, \
             Client(cluster) as client:
         yield client
 
@@ -208,12 +207,14 @@ def run_batch(trials: list[TrialSource], out: str | Path, *, options: dict | Non
 
 
 def _run(todo, out, options, plots, scheduler, workers, memory_limit, progress, say, report) -> None:
+    import importlib.util
+
     from distributed import as_completed
 
     with dask_client(scheduler, workers, memory_limit) as client:
-        if "dashboard" in client.scheduler_info().get("services", {}):
+        if importlib.util.find_spec("bokeh") and "dashboard" in client.scheduler_info().get("services", {}):
             say(f"Dask dashboard: {client.dashboard_link}")
-        futures = client.map(process_trial, todo, out=out, options=options, plots=plots, pure=False)
+        futures = client.map(process_trial, todo, out=out.resolve(), options=options, plots=plots, pure=False)
         names = {f.key: t.trial for f, t in zip(futures, todo, strict=True)}
         bar = _progress(len(todo), progress)
         done = failed = 0

@@ -42,7 +42,7 @@ class TrialSource:
     Attributes
     ----------
     path : Path
-        The C3D file.
+        The C3D file (absolute, so that workers elsewhere find it on a shared file system).
     trial : str
         Its id (a relative path without suffix, ``/``-separated); the result folder's name.
     subject, condition : str
@@ -107,7 +107,7 @@ def _from_manifest(manifest: Path) -> list[TrialSource]:
         path = path if path.is_absolute() else manifest.parent / path
         if not path.is_file():
             raise BatchSourceError(f"{where}: no file {path}")
-        out.append(TrialSource(path, _trial_id(path, manifest.parent), row.get("subject") or path.parent.name,
+        out.append(TrialSource(path.resolve(), _trial_id(path, manifest.parent), row.get("subject") or path.parent.name,
                                row.get("condition") or "all", _number(row.get("mass"), "mass", where),
                                _number(row.get("height"), "height", where)))
     return out
@@ -170,7 +170,7 @@ def collect_trials(sources, subjects: str | Path | None = None) -> list[TrialSou
         for f in files:
             subject = f.parent.name
             mass, height, condition = table.get(subject, (None, None, "all"))
-            out.append(TrialSource(f, _trial_id(f, root), subject, condition, mass, height))
+            out.append(TrialSource(f.resolve(), _trial_id(f, root), subject, condition, mass, height))
     seen: dict[str, Path] = {}
     for t in out:
         if t.trial in seen:
