@@ -1,6 +1,7 @@
 """Benchmark of ``gaitdyn batch``: serial vs the embedded Dask cluster, startup, linear scaling.
 
-Usage: ``python pipelines/bench_batch.py [--trials 200] [--serial 10] [--workers 2] [--out DIR]``
+Usage: ``python pipelines/bench_batch.py [--trials 200] [--serial 10] [--workers 2] [--out DIR] [--only PART]``
+(parts: ``batch`` = 1-4, ``help`` = 5, ``scaling`` = 6; default all)
 
 1. Two distinct synthetic trials (two subjects, speeds, cadences) from the synthetic gait lab,
    written as C3D, and ``gaitdyn moments`` on each (the references).
@@ -78,7 +79,9 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--long", type=float, default=60.0, help="minutes of the long trial")
     ap.add_argument("--out", type=Path, default=None, help="work folder (default a temporary one)")
+    ap.add_argument("--only", choices=("batch", "help", "scaling"), action="append", help="run only these parts")
     args = ap.parse_args()
+    parts = set(args.only or ("batch", "help", "scaling"))
     root = args.out or Path(tempfile.mkdtemp(prefix="bench_batch_"))
     root.mkdir(parents=True, exist_ok=True)
     print(machine_load())
@@ -90,9 +93,25 @@ def main() -> None:
         if not c3d.exists():
             write_trial(generate_trial(h, m, speed=speed, cadence=cadence, seed=seed), c3d.parent)
         distinct[name] = c3d
-        write_outputs(compute_moments(c3d), root / "ref" / name, plots=False)
+        if "batch" in parts:
+            write_outputs(compute_moments(c3d), root / "ref" / name, plots=False)
     print(f"distinct trials and references: {time.perf_counter() - t:.1f} s")
+    if "batch" in parts:
+        bench_cluster(args, root, distinct)
+    if "help" in parts:
+        best, median = help_time()
+        print(f"gaitdyn --help: best {best:.3f} s, median {median:.3f} s (whole process)")
+    if "scaling" in parts:
+        c3d = distinct["tall"]
+        short = moments_per_minute(c3d, 1.0, root / "m1")
+        long_s = moments_per_minute(c3d, args.long, root / "m60")
+        print(f"moments per trial-minute: 1 min {short:.2f} s, {args.long:g} min {long_s:.2f} s, "
+              f"ratio {long_s / short:.2f}")
+    print(machine_load())
 
+
+def bench_cluster(args, root: Path, distinct: dict) -> None:
+    """Parts 2-4: serial vs embedded cluster over copies of the distinct trials, and the checks."""
     data = root / "data"
     shutil.rmtree(data, ignore_errors=True)
     rows, origin = [], {}
@@ -138,15 +157,6 @@ def main() -> None:
     ref_cycles = {name: sum(len(v) for v in compute_moments(c3d).cycles.values()) for name, c3d in distinct.items()}
     print(f"identical moments.csv: {len(origin) - len(bad)}/{len(origin)}; parquet rows {long.num_rows}, distinct "
           f"keys {keys}; cycles {cycles} (expected {sum(ref_cycles[n] for n in origin.values())})")
-
-    best, median = help_time()
-    print(f"gaitdyn --help: best {best:.3f} s, median {median:.3f} s (whole process)")
-    c3d = distinct["tall"]
-    short = moments_per_minute(c3d, 1.0, root / "m1")
-    long_s = moments_per_minute(c3d, args.long, root / "m60")
-    print(f"moments per trial-minute: 1 min {short:.2f} s, {args.long:g} min {long_s:.2f} s, "
-          f"ratio {long_s / short:.2f}")
-    print(machine_load())
 
 
 if __name__ == "__main__":
