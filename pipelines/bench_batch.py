@@ -87,6 +87,8 @@ def main() -> None:
     print(machine_load())
 
     distinct = {}
+    for sub in ("gen", "ref"):
+        (root / sub).mkdir(exist_ok=True)
     t = time.perf_counter()
     for name, (h, m, speed, cadence, seed) in SUBJECTS.items():
         c3d = root / "gen" / name / "synthetic_walk.c3d"
