@@ -1,69 +1,98 @@
-"""The batch's one seam to the moments pipeline: options, running a trial, reading its result.
+"""The batch's one seam to the moments job: options, running a trial, writing and reading its result.
 
-Everything :mod:`gaitdyn.batch` knows about :func:`gaitdyn.moments.pipeline.compute_moments` and
-its :class:`MomentsResult` is here, so the engine and the tables do not depend on their details.
+Everything :mod:`gaitdyn.batch` knows about :func:`gaitdyn.moments.pipeline.compute_moments`,
+:class:`~gaitdyn.moments.options.MomentsOptions` and the result is here, so the engine and the
+tables do not depend on their details.
 """
 
 from __future__ import annotations
 
-import inspect
 import json
+from pathlib import Path
 
-from gaitdyn import __version__
-from gaitdyn.errors import SubjectParameterError
+from gaitdyn.errors import SettingsError, SubjectParameterError
 
-#: compute_moments keywords a batch may not set in its settings (they are each trial's own).
-PER_TRIAL = ("trial", "mass", "height")
+#: MomentsOptions fields that belong to each trial (the manifest or ``--subjects``), not to the batch.
+PER_TRIAL = ("mass", "height")
 
 
-def check_options(options: dict | None) -> dict:
-    """The moments options of a batch (``--settings`` JSON): keywords of ``compute_moments``.
+def options_from(settings: str | Path | None = None):
+    """The batch's :class:`MomentsOptions`: defaults, a result's ``settings.json``, or a JSON object of options.
 
     Raises
     ------
+    SettingsError
+        A file that is not JSON or holds options gaitdyn refuses.
     SubjectParameterError
-        An unknown keyword, or one that belongs to each trial (``mass``, ``height``: manifest or ``--subjects``).
+        A mass or height in the settings (they are each trial's: manifest or ``--subjects``).
 
     Examples
     --------
-    >>> check_options({"cutoff": 6.0})
-    {'cutoff': 6.0}
+    >>> options_from().cutoff
+    6.0
     """
-    from gaitdyn.moments.pipeline import compute_moments
+    from gaitdyn.moments.options import MomentsOptions, read_settings
 
-    options = dict(options or {})
-    known = set(inspect.signature(compute_moments).parameters) - set(PER_TRIAL)
-    bad = sorted(set(options) - known)
-    if bad:
-        raise SubjectParameterError(f"settings: unknown or per-trial option(s) {', '.join(bad)} "
-                                    f"(known: {', '.join(sorted(known))})")
+    if settings is None:
+        options = MomentsOptions()
+    else:
+        try:
+            doc = json.loads(Path(settings).read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise SettingsError(f"cannot read settings {settings}: {exc}") from exc
+        if isinstance(doc, dict) and "job" in doc:
+            options = read_settings(settings).options
+        elif isinstance(doc, dict):
+            options = MomentsOptions.from_dict(doc)
+        else:
+            raise SettingsError(f"settings {settings}: expected a JSON object of moments options")
+    given = [f for f in PER_TRIAL if getattr(options, f) is not None]
+    if given:
+        raise SubjectParameterError(f"settings set {' and '.join(given)} for every trial: give them per trial "
+                                    "(manifest columns or --subjects), or leave them to each file")
     return options
 
 
-def settings_text(options: dict, source, plots: bool) -> str:
-    """The ``settings.json`` of one trial: the options, its mass and height (kg, m), plots, gaitdyn's version."""
-    moments = {**options, "mass": source.mass, "height": source.height}
-    return json.dumps({"gaitdyn": __version__, "moments": moments, "plots": plots}, indent=2, sort_keys=True) + "\n"
+def trial_options(options, source):
+    """The options of one trial: the batch's with the trial's mass and height (kg, m; None: the file's)."""
+    return options.replace(mass=source.mass, height=source.height)
 
 
-def compute(source, options: dict):
-    """One trial's :class:`~gaitdyn.moments.pipeline.MomentsResult`, as ``gaitdyn moments`` computes it."""
+def compute(source, options):
+    """One trial's result, as ``gaitdyn moments`` computes it."""
     from gaitdyn.moments.pipeline import compute_moments
 
-    return compute_moments(source.path, mass=source.mass, height=source.height, **options)
+    return compute_moments(source.path, options=trial_options(options, source))
 
 
 def write_result(result, folder, plots: bool) -> None:
-    """Write the files of ``gaitdyn moments`` into ``folder`` (whole or not at all)."""
-    from gaitdyn.moments.outputs import write_outputs
+    """Write what ``gaitdyn moments`` writes (data files, ``settings.json``, plots) into the existing ``folder``."""
+    from gaitdyn.moments.outputs import write_files
 
-    write_outputs(result, folder, plots=plots)
+    write_files(result, folder)
+    if plots:
+        from gaitdyn.viz.moments_plots import plot_result
+
+        plot_result(result, folder)
 
 
-def cycles(result) -> dict[str, list[tuple[float, float, bool]]]:
-    """``{side: [(start s, end s, stance on a plate), ...]}`` of a result."""
-    return {side: [(float(t0), float(t1), bool(ok)) for t0, t1, ok in result.cycles.get(side, [])]
-            for side in result.sides}
+def same_settings(folder: Path, options, source, plots: bool) -> bool:
+    """Whether ``folder`` holds the result of this trial's options, this gaitdyn, and the plots if asked."""
+    from gaitdyn import __version__
+    from gaitdyn.moments.options import SETTINGS_FILE, read_settings
+
+    try:
+        settings = read_settings(folder / SETTINGS_FILE)
+    except SettingsError:
+        return False
+    return (settings.options == trial_options(options, source) and settings.version == __version__
+            and settings.input == str(Path(source.path).resolve())
+            and (not plots or (folder / "moments.png").is_file()))
+
+
+def cycles(result) -> dict[str, list[tuple[float, float, float | None, bool]]]:
+    """``{side: [(start s, end s, foot off s or None, stance on a plate), ...]}`` of a result."""
+    return {side: [(c.start, c.end, c.foot_off, c.on_plate) for c in result.cycles_of(side)] for side in result.sides}
 
 
 def curves(result) -> dict[str, dict[str, object]]:
@@ -78,6 +107,8 @@ def curves(result) -> dict[str, dict[str, object]]:
 
 
 def split_column(name: str) -> tuple[str, str]:
-    """``knee_r_extension_moment_Nm`` -> ``("r", "knee_extension_moment_Nm")``: side letter and variable."""
-    joint, side, *rest = name.split("_")
-    return side, "_".join([joint, *rest])
+    """``knee_r_extension_moment_Nm`` -> ``("r", "knee_extension_moment_Nm")``: side code and variable."""
+    from gaitdyn.conventions import parse_column
+
+    col = parse_column(name)
+    return col.side.code, "_".join(p for p in (col.subject, col.quantity, col.unit) if p)

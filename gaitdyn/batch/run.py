@@ -143,7 +143,7 @@ def _collect_tables(trials: list[TrialSource], out: Path) -> dict[str, Path]:
     return written
 
 
-def run_batch(trials: list[TrialSource], out: str | Path, *, options: dict | None = None, plots: bool = True,
+def run_batch(trials: list[TrialSource], out: str | Path, *, options=None, plots: bool = True,
               scheduler: str | None = None, workers: int | None = None, memory_limit="auto",
               progress: bool = True, say=print) -> BatchReport:
     """Run the moments pipeline on every trial not done yet, then write the batch tables.
@@ -154,8 +154,8 @@ def run_batch(trials: list[TrialSource], out: str | Path, *, options: dict | Non
         :func:`gaitdyn.batch.sources.collect_trials`.
     out : path
         Output folder (created if missing; its parent must exist).
-    options : dict, optional
-        ``compute_moments`` keywords for every trial (:func:`gaitdyn.batch.adapter.check_options`).
+    options : MomentsOptions, optional
+        For every trial (:func:`gaitdyn.batch.adapter.options_from`); default gaitdyn moments' defaults.
     plots : bool
         Each trial's PNG plots, as ``gaitdyn moments`` writes them.
     scheduler, workers, memory_limit
@@ -177,7 +177,7 @@ def run_batch(trials: list[TrialSource], out: str | Path, *, options: dict | Non
     0
     """
     t_start = time.perf_counter()
-    options = adapter.check_options(options)
+    options = adapter.options_from() if options is None else options
     out = Path(out)
     if not out.resolve().parent.is_dir():
         raise OutputError(f"output folder {out.parent} does not exist")
@@ -189,12 +189,12 @@ def run_batch(trials: list[TrialSource], out: str | Path, *, options: dict | Non
     report = BatchReport()
     todo = []
     for t in trials:
-        if is_done(out / t.trial, adapter.settings_text(options, t, plots), sha256(t.path)):
+        if is_done(out / t.trial, options, t, plots, sha256(t.path)):
             report.skipped.append(t.trial)
         else:
             todo.append(t)
     if report.skipped:
-        say(f"{len(report.skipped)} trial(s) done already (same settings and input {CHECKSUM}): skipped")
+        say(f"{len(report.skipped)} trial(s) done already (same settings.json and input {CHECKSUM}): skipped")
     if todo:
         _run(todo, out, options, plots, scheduler, workers, memory_limit, progress, say, report)
     failed = [{"trial": o.trial, "error": o.error} for o in report.processed if o.error]

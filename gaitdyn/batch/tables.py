@@ -26,7 +26,6 @@ import numpy as np
 from gaitdyn.batch import adapter
 
 PERCENT = np.arange(101, dtype=np.int16)
-_SIDE_NAMES = {"r": "Right", "l": "Left"}
 
 
 def trial_table(result):
@@ -47,7 +46,7 @@ def trial_table(result):
         k, variable = adapter.split_column(column)
         for side_name, arr in sides.items():
             all_cycles = cycles[side_name]
-            on_plate = [i for i, c in enumerate(all_cycles) if c[2]]
+            on_plate = [i for i, c in enumerate(all_cycles) if c[3]]
             numbers = np.arange(1, len(all_cycles) + 1) if len(arr) == len(all_cycles) else np.add(on_plate, 1)
             if variable not in variables:
                 variables.append(variable)
@@ -76,18 +75,13 @@ def trial_summary(result) -> dict:
     hips = [result.landmarks[s]["hip"][:, 0] for s in ("Right", "Left") if s in result.landmarks]
     row = {"mass_kg": float(result.mass), "height_m": float(result.height), "duration_s": float(time[-1] - time[0]),
            "speed_m_s": float(np.polyfit(time, np.mean(hips, axis=0), 1)[0]) if hips else math.nan}
-    strides = [t1 - t0 for side in cycles.values() for t0, t1, _ in side]
+    strides = [c[1] - c[0] for side in cycles.values() for c in side]
     row["cadence_steps_min"] = 120.0 / float(np.mean(strides)) if strides else math.nan
     for side, rows in cycles.items():
-        k = side[0].lower()
-        offs = np.sort([e.time for e in result.events if e.label == "Foot Off" and e.context == side])
-        stance = []
-        for t0, t1, _ in rows:
-            i = np.searchsorted(offs, t0, side="right")
-            if i < len(offs) and offs[i] < t1:
-                stance.append(100.0 * (offs[i] - t0) / (t1 - t0))
+        k = side.code
+        stance = [100.0 * (off - t0) / (t1 - t0) for t0, t1, off, _ in rows if off is not None]
         row[f"cycles_{k}"] = len(rows)
-        row[f"cycles_on_plate_{k}"] = sum(c[2] for c in rows)
+        row[f"cycles_on_plate_{k}"] = sum(c[3] for c in rows)
         row[f"stance_pct_{k}"] = float(np.mean(stance)) if stance else math.nan
     for column, sides in adapter.curves(result).items():
         if column.endswith("_moment_Nm_per_kg"):
@@ -136,6 +130,8 @@ def group_curves(means, suffix: str) -> dict[str, dict[str, np.ndarray]]:
     """``{"<variable> (<side>)": {condition: (n_trials, 101)}}`` of the variables ending in ``suffix``."""
     import pyarrow.compute as pc
 
+    from gaitdyn.conventions import Side
+
     out: dict[str, dict[str, np.ndarray]] = {}
     means = means.filter(pc.ends_with(means["variable"], suffix))
     rows = means.sort_by([("variable", "ascending"), ("side", "descending"), ("condition", "ascending"),
@@ -146,7 +142,7 @@ def group_curves(means, suffix: str) -> dict[str, dict[str, np.ndarray]]:
         if variable.endswith(suffix):
             curves.setdefault((variable, side, condition), {}).setdefault(trial, []).append(value)
     for (variable, side, condition), per_trial in curves.items():
-        panel = f"{variable.removesuffix(suffix).replace('_', ' ')} ({_SIDE_NAMES.get(side, side).lower()})"
+        panel = f"{variable.removesuffix(suffix).replace('_', ' ')} ({Side.parse(side).value.lower()})"
         out.setdefault(panel, {})[condition] = np.array(list(per_trial.values()))
     return out
 

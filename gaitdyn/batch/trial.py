@@ -1,9 +1,8 @@
 """One trial of a batch, as a worker runs it: moments, result folder, per-trial tables.
 
-A trial's folder ``<output>/<trial>/`` holds what ``gaitdyn moments`` writes, plus
+A trial's folder ``<output>/<trial>/`` holds what ``gaitdyn moments`` writes (``settings.json``,
+the options it was computed with, included), plus
 
-``settings.json``
-    the options it was computed with (and the gaitdyn version);
 ``input.sha256``
     the SHA-256 of the input file (``sha256sum`` format);
 ``cycles.parquet``, ``summary.json``
@@ -27,9 +26,8 @@ from pathlib import Path
 
 from gaitdyn.batch import adapter
 from gaitdyn.batch.sources import TrialSource
-from gaitdyn.io import OUTPUT_MARK, OutputError
+from gaitdyn.io import OUTPUT_MARK, OutputError, output_dir
 
-SETTINGS = "settings.json"
 CHECKSUM = "input.sha256"
 CYCLES = "cycles.parquet"
 SUMMARY = "summary.json"
@@ -64,12 +62,12 @@ def sha256(path: str | Path) -> str:
     return h.hexdigest()
 
 
-def is_done(folder: Path, settings: str, checksum: str) -> bool:
-    """Whether ``folder`` is a complete result of these settings for the input with this checksum."""
+def is_done(folder: Path, options, source: TrialSource, plots: bool, checksum: str) -> bool:
+    """Whether ``folder`` is a complete result of these options for an input with this checksum."""
     try:
         return ((folder / OUTPUT_MARK).is_file() and (folder / CYCLES).is_file() and (folder / SUMMARY).is_file()
-                and (folder / SETTINGS).read_text() == settings
-                and (folder / CHECKSUM).read_text().split()[0] == checksum)
+                and (folder / CHECKSUM).read_text().split()[0] == checksum
+                and adapter.same_settings(folder, options, source, plots))
     except (OSError, IndexError):
         return False
 
@@ -88,7 +86,7 @@ def _install(staging: Path, final: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
 
 
-def process_trial(source: TrialSource, out: str | Path, options: dict, plots: bool = True) -> TrialOutcome:
+def process_trial(source: TrialSource, out: str | Path, options, plots: bool = True) -> TrialOutcome:
     """Run one trial and install its result folder; never raises for a bad trial.
 
     Parameters
@@ -96,8 +94,8 @@ def process_trial(source: TrialSource, out: str | Path, options: dict, plots: bo
     source : TrialSource
     out : path
         The batch's output folder (it holds :data:`STAGING`).
-    options : dict
-        :func:`gaitdyn.batch.adapter.check_options`' keywords.
+    options : MomentsOptions
+        The batch's (:func:`gaitdyn.batch.adapter.options_from`); the trial's mass and height go over them.
     plots : bool
         Write the PNG plots, as ``gaitdyn moments`` does by default.
 
@@ -108,7 +106,7 @@ def process_trial(source: TrialSource, out: str | Path, options: dict, plots: bo
 
     Examples
     --------
-    >>> process_trial(TrialSource(Path("missing.c3d"), "m", "s"), ".", {}).error[:17]  # doctest: +SKIP
+    >>> process_trial(TrialSource(Path("missing.c3d"), "m", "s"), ".", options_from()).error[:17]  # doctest: +SKIP
     'FileNotFoundError'
     """
     import pyarrow.parquet as pq
@@ -121,11 +119,11 @@ def process_trial(source: TrialSource, out: str | Path, options: dict, plots: bo
     try:
         checksum = sha256(source.path)
         result = adapter.compute(source, options)
-        adapter.write_result(result, staging, plots)
-        pq.write_table(trial_table(result), staging / CYCLES)
-        (staging / SUMMARY).write_text(json.dumps(trial_summary(result), indent=2) + "\n")
-        (staging / CHECKSUM).write_text(f"{checksum}  {source.path.name}\n")
-        (staging / SETTINGS).write_text(adapter.settings_text(options, source, plots))
+        with output_dir(staging) as tmp:
+            adapter.write_result(result, tmp, plots)
+            pq.write_table(trial_table(result), tmp / CYCLES)
+            (tmp / SUMMARY).write_text(json.dumps(trial_summary(result), indent=2) + "\n")
+            (tmp / CHECKSUM).write_text(f"{checksum}  {source.path.name}\n")
         _install(staging, out / source.trial)
     except Exception as exc:  # a bad trial is a row of failures.csv, not the end of the batch
         shutil.rmtree(staging, ignore_errors=True)

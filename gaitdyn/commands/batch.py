@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from gaitdyn.errors import FileFormatError
@@ -21,8 +20,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("sources", nargs="+", help="folders (every *.c3d below), glob patterns, or manifest .csv files "
                    "(columns path, subject, condition, mass, height, static)")
     p.add_argument("-o", "--output", required=True, help="output folder: one result folder per trial, and the tables")
-    p.add_argument("--settings", help="JSON of moments options for every trial (e.g. {\"cutoff\": 6, \"model\": "
-                   "\"body7\"}); default gaitdyn moments' defaults")
+    p.add_argument("--settings", help="moments options for every trial: a result's settings.json, or a JSON object "
+                   "such as {\"cutoff\": 8, \"model\": \"leg3\"} (default gaitdyn moments' defaults; mass and "
+                   "height come per trial)")
     p.add_argument("--subjects", help="CSV subject, mass, height (optional condition) for folder and glob trials "
                    "(their subject is the folder holding the file)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler, e.g. tcp://127.0.0.1:8786 "
@@ -35,27 +35,15 @@ def add_parser(sub) -> argparse.ArgumentParser:
     return p
 
 
-def _settings(path: str | None) -> dict:
-    if path is None:
-        return {}
-    try:
-        with open(path, encoding="utf-8") as fh:
-            data = json.load(fh)
-    except (OSError, json.JSONDecodeError) as exc:
-        raise FileFormatError(f"cannot read settings {path}: {exc}") from exc
-    if not isinstance(data, dict):
-        raise FileFormatError(f"settings {path}: expected a JSON object of moments options")
-    return data
-
-
 def run(args) -> int:
+    from gaitdyn.batch.adapter import options_from
     from gaitdyn.batch.run import run_batch
     from gaitdyn.batch.sources import collect_trials
 
     if args.workers is not None and args.workers < 1:
         raise FileFormatError(f"--workers must be at least 1, got {args.workers}")
     trials = collect_trials(args.sources, args.subjects)
-    report = run_batch(trials, args.output, options=_settings(args.settings), plots=not args.no_plots,
+    report = run_batch(trials, args.output, options=options_from(args.settings), plots=not args.no_plots,
                        scheduler=args.scheduler, workers=args.workers, memory_limit=args.memory_limit,
                        progress=not args.no_progress, say=lambda m: print(m, file=sys.stderr))
     ok = sum(o.error is None for o in report.processed)
