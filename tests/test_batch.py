@@ -22,11 +22,13 @@ import pyarrow.parquet as pq
 import pytest
 
 from gaitdyn.cli import main
-from gaitdyn.datasets.synthetic import TOE_OFF, generate_trial, write_trial
+from gaitdyn.datasets import generate_trial, write_trial
+from gaitdyn.datasets.gait import TOE_OFF
 from gaitdyn.io import OUTPUT_MARK
 
 ROOT = Path(__file__).resolve().parents[1]
-#: (height m, mass kg, speed m/s, cadence steps/min, noise seed) of the two distinct trials.
+#: (height m, mass kg, speed m/s, cadence steps/min, noise seed) of the two distinct trials; "tall" is
+#: the session's shared synthetic trial (generate_trial's defaults), "short" is generated here.
 SUBJECTS = {"tall": (1.80, 72.6, 1.20, 100.0, 0), "short": (1.70, 65.0, 1.10, 96.0, 1)}
 COPIES = {"tall": ("p01", "p02", "p03"), "short": ("p04", "p05")}  # subject ids the copies go under
 CONDITIONS = ("slow", "fast")
@@ -35,16 +37,15 @@ RESULT_FILES = {"moments.csv", "cycles.csv", "moments.sto", "ik.mot", "grf.mot",
 
 
 @pytest.fixture(scope="module")
-def lab(tmp_path_factory):
+def lab(tmp_path_factory, synthetic_trial, synthetic_files):
     """Distinct trials, their ``gaitdyn moments`` references, and a manifest of 10 copies."""
     root = tmp_path_factory.mktemp("batch")
-    (root / "gen").mkdir()
     (root / "ref").mkdir()
-    distinct, truth = {}, {}
-    for name, (h, m, speed, cadence, seed) in SUBJECTS.items():
-        tr = generate_trial(h, m, speed=speed, cadence=cadence, seed=seed)
-        distinct[name] = write_trial(tr, root / "gen" / name)["c3d"]
-        truth[name] = tr
+    h, m, speed, cadence, seed = SUBJECTS["short"]
+    short = generate_trial(h, m, speed=speed, cadence=cadence, seed=seed)
+    truth = {"tall": synthetic_trial, "short": short}
+    distinct = {"tall": synthetic_files["c3d"], "short": write_trial(short, root / "short")["c3d"]}
+    for name in SUBJECTS:
         assert main(["moments", str(distinct[name]), "-o", str(root / "ref" / name), "--no-plots"]) == 0
     rows, origin = [], {}
     for name, ids in COPIES.items():
@@ -57,7 +58,7 @@ def lab(tmp_path_factory):
                 origin[f"{subject}/walk_{condition}"] = name
     manifest = root / "data" / "manifest.csv"
     manifest.write_text("path,subject,condition,mass,height\n" + "\n".join(rows) + "\n")
-    return dict(root=root, manifest=manifest, origin=origin, ref=root / "ref", truth=truth)
+    return dict(root=root, manifest=manifest, origin=origin, ref=root / "ref", truth=truth, distinct=distinct)
 
 
 def _same_as_moments(lab, out: Path, trials=None) -> None:
@@ -117,11 +118,11 @@ def test_embedded_cluster_matches_moments_and_tables(lab, capsys):
                                atol=1e-12)
     assert (out / "group_moments.png").stat().st_size > 10_000
 
-    # the rerun skips every trial and leaves each folder as it was
+    # the rerun, with a result's settings.json holding the same (default) options, skips every trial
     marks = {t: (out / t / OUTPUT_MARK).stat().st_ino for t in lab["origin"]}
     capsys.readouterr()
-    assert main(["batch", str(lab["manifest"]), "-o", str(out), "--no-plots", "--workers", "1",
-                 "--no-progress"]) == 0
+    assert main(["batch", str(lab["manifest"]), "-o", str(out), "--no-plots", "--workers", "1", "--no-progress",
+                 "--settings", str(lab["ref"] / "short" / "settings.json")]) == 0
     assert f"0 processed, {len(marks)} skipped" in capsys.readouterr().out
     assert marks == {t: (out / t / OUTPUT_MARK).stat().st_ino for t in lab["origin"]}
 
@@ -130,7 +131,7 @@ def test_broken_files_are_isolated(lab, capsys):
     import ezc3d
 
     data = lab["root"] / "broken"
-    good = lab["root"] / "gen" / "tall" / "synthetic_walk.c3d"
+    good = lab["distinct"]["tall"]
     for i in range(2):
         (data / f"good{i}").mkdir(parents=True)
         shutil.copyfile(good, data / f"good{i}" / "walk.c3d")
