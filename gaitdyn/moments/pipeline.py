@@ -53,7 +53,7 @@ from gaitdyn.conventions import (
 from gaitdyn.dynamics import ContactLoad, InverseDynamics, clinical_moments, planar_state, q_to_segments
 from gaitdyn.errors import NoGaitCycleError, SettingsError, SubjectParameterError
 from gaitdyn.mocap import gaps, markersets
-from gaitdyn.mocap.events import gait_cycles, plate_events, zeni_events
+from gaitdyn.mocap.events import gait_cycles, plate_events, unmatched, zeni_events
 from gaitdyn.mocap.frames import apply_rotation, lab_to_isb
 from gaitdyn.mocap.kinematics import angle_from_vertical, joint_angles, segment_angles
 from gaitdyn.mocap.opensim import grf_from_table, read_sto
@@ -116,10 +116,8 @@ def _events(trial: Trial, lm: dict, sides) -> tuple[list[Event], list[str]]:
     pelvis = _mid_hip(lm) if len(sides) == 2 else lm[sides[0]]["hip"]
     out = list(plate)
     for side in sides:
-        for e in zeni_events(trial.time, lm[side]["heel"], lm[side]["toe"], pelvis, side=side.value):
-            near = [p for p in plate if p.label == e.label and p.context == side and abs(p.time - e.time) < 0.15]
-            if not near:
-                out.append(e)
+        out += unmatched(zeni_events(trial.time, lm[side]["heel"], lm[side]["toe"], pelvis, side=side.value), plate,
+                         window=0.15)
     if not plate:
         notes.append("no plate events: gait events from marker kinematics (Zeni et al. 2008)")
     return sorted(out, key=lambda e: e.time), notes
@@ -129,10 +127,22 @@ def _mid_hip(lm: dict) -> np.ndarray:
     return 0.5 * (lm[Side.RIGHT]["hip"] + lm[Side.LEFT]["hip"])
 
 
-def _on_plate(loads: FootLoads, time, start: float, foot_off: float | None) -> bool:
-    """Whether one clean plate contact covers the stance (strike to foot off, within 30 ms)."""
-    return foot_off is not None and any(clean and time[a] <= start + 0.03 and time[b] >= foot_off - 0.03
-                                        for _, a, b, clean in loads.contacts)
+def _plate_cover(loads: FootLoads, time):
+    """``covered(start, foot_off)``: whether one clean plate contact covers the stance (within 30 ms).
+
+    The clean contacts sorted by start, with the running maximum of their ends: a contact starting
+    by ``start + 0.03`` and ending at ``foot_off - 0.03`` or later exists when the latest end among
+    those starting in time reaches that far (a binary search per cycle, not a scan of every contact).
+    """
+    clean = sorted((time[a], time[b]) for _, a, b, ok in loads.contacts if ok)
+    starts = np.array([c[0] for c in clean])
+    ends = np.maximum.accumulate([c[1] for c in clean]) if clean else np.array([])
+
+    def covered(start: float, foot_off: float | None) -> bool:
+        i = np.searchsorted(starts, start + 0.03, side="right") - 1
+        return foot_off is not None and i >= 0 and bool(ends[i] >= foot_off - 0.03)
+
+    return covered
 
 
 def _cycles(events, loads, time, sides) -> tuple[Cycle, ...]:
@@ -142,11 +152,12 @@ def _cycles(events, loads, time, sides) -> tuple[Cycle, ...]:
             cyc = gait_cycles(events, side.value)
         except NoGaitCycleError:
             continue
-        offs = sorted(e.time for e in events if e.label == "Foot Off" and e.context == side)
+        offs = np.sort([e.time for e in events if e.label == "Foot Off" and e.context == side])
+        covered = _plate_cover(loads[side], time)
         for t0, t1 in cyc:
-            off = next((t for t in offs if t0 < t < t1), None)
-            out.append(Cycle(side, float(t0), float(t1), None if off is None else float(off),
-                             _on_plate(loads[side], time, t0, off)))
+            i = np.searchsorted(offs, t0, side="right")  # the first foot off after the strike, if before the next
+            off = float(offs[i]) if i < len(offs) and offs[i] < t1 else None
+            out.append(Cycle(side, float(t0), float(t1), off, covered(t0, off)))
     return tuple(out)
 
 
