@@ -13,7 +13,7 @@ Usage: ``python pipelines/bench_batch.py [--trials 200] [--serial 10] [--workers
 4. Checks: every trial's ``moments.csv`` byte-identical to its reference, every (trial, side,
    cycle, variable, percent) once in ``cycles.parquet`` and every cycle of every trial there.
 5. ``gaitdyn --help``: whole-process wall time (best and median of 7).
-6. ``compute_moments`` + ``write_outputs`` seconds per trial-minute, 1 minute vs 60 minutes of the
+6. ``compute_moments`` + ``write_outputs`` (data files) seconds per trial-minute, 1 minute vs 60 minutes of the
    synthetic trial repeated end to end (``bench_moments.repeated``; a timing load).
 
 The machine's load average and busiest other processes are printed first: the numbers depend on
@@ -35,11 +35,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import pyarrow.parquet as pq  # noqa: E402
 from bench_moments import repeated  # noqa: E402
 
+from gaitdyn.batch.adapter import options_from  # noqa: E402
 from gaitdyn.batch.run import run_batch  # noqa: E402
 from gaitdyn.batch.sources import collect_trials  # noqa: E402
 from gaitdyn.batch.trial import STAGING, process_trial  # noqa: E402
-from gaitdyn.datasets.synthetic import generate_trial, write_trial  # noqa: E402
-from gaitdyn.mocap.trial import Trial  # noqa: E402
+from gaitdyn.datasets import generate_trial, write_trial  # noqa: E402
+from gaitdyn.mocap.readers import read_trial  # noqa: E402
 from gaitdyn.moments.outputs import write_outputs  # noqa: E402
 from gaitdyn.moments.pipeline import compute_moments  # noqa: E402
 
@@ -65,10 +66,10 @@ def help_time(n: int = 7) -> tuple[float, float]:
 
 def moments_per_minute(c3d: Path, minutes: float, out: Path) -> float:
     """Seconds of compute_moments + write_outputs (no plots) per trial-minute."""
-    trial = repeated(Trial.from_c3d(c3d), minutes)
+    trial = repeated(read_trial(c3d), minutes)
     t = time.perf_counter()
     result = compute_moments(trial)
-    write_outputs(result, out, plots=False)
+    write_outputs(result, out)
     return (time.perf_counter() - t) / ((trial.time[-1] - trial.time[0]) / 60)
 
 
@@ -96,7 +97,7 @@ def main() -> None:
             write_trial(generate_trial(h, m, speed=speed, cadence=cadence, seed=seed), c3d.parent)
         distinct[name] = c3d
         if "batch" in parts:
-            write_outputs(compute_moments(c3d), root / "ref" / name, plots=False)
+            write_outputs(compute_moments(c3d), root / "ref" / name)
     print(f"distinct trials and references: {time.perf_counter() - t:.1f} s")
     if "batch" in parts:
         bench_cluster(args, root, distinct)
@@ -131,10 +132,11 @@ def bench_cluster(args, root: Path, distinct: dict) -> None:
     serial_out = root / "serial"
     shutil.rmtree(serial_out, ignore_errors=True)
     (serial_out / STAGING).mkdir(parents=True)
-    process_trial(trials[0], serial_out, {}, plots=False)  # warm-up: imports
+    options = options_from()
+    process_trial(trials[0], serial_out, options, plots=False)  # warm-up: imports
     t = time.perf_counter()
     for tr in trials[1:args.serial + 1]:
-        assert process_trial(tr, serial_out, {}, plots=False).error is None
+        assert process_trial(tr, serial_out, options, plots=False).error is None
     serial = (time.perf_counter() - t) / args.serial
     print(f"serial, one process: {serial:.2f} s/trial = {60 / serial:.1f} trials/min ({args.serial} trials)")
 
@@ -156,7 +158,7 @@ def bench_cluster(args, root: Path, distinct: dict) -> None:
     long = pq.read_table(out / "cycles.parquet", columns=["trial", "side", "cycle", "variable", "percent"])
     keys = long.group_by(long.column_names).aggregate([]).num_rows
     cycles = long.group_by(["trial", "side", "cycle"]).aggregate([]).num_rows
-    ref_cycles = {name: sum(len(v) for v in compute_moments(c3d).cycles.values()) for name, c3d in distinct.items()}
+    ref_cycles = {name: len(compute_moments(c3d).cycles) for name, c3d in distinct.items()}
     print(f"identical moments.csv: {len(origin) - len(bad)}/{len(origin)}; parquet rows {long.num_rows}, distinct "
           f"keys {keys}; cycles {cycles} (expected {sum(ref_cycles[n] for n in origin.values())})")
 
