@@ -7,16 +7,16 @@ import sys
 
 from gaitdyn.errors import FileFormatError
 
+#: What ``gaitdyn batch --help`` says above the options.
+DESCRIPTION = ("Example: gaitdyn batch data/ -o results/  |  gaitdyn batch manifest.csv -o results/ --scheduler "
+               "tcp://10.0.0.5:8786  |  gaitdyn batch 'lab/*/walk_*.c3d' --subjects subjects.csv -o results/. "
+               "Rerunning skips the trials done with the same settings and input; failures go to failures.csv "
+               "and the exit status is 1 when any trial failed.")
+
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser(
-        "batch",
-        help="joint moments of many trials in parallel (Dask): per-trial results and group tables",
-        description="Example: gaitdyn batch data/ -o results/  |  gaitdyn batch manifest.csv -o results/ "
-        "--scheduler tcp://10.0.0.5:8786  |  gaitdyn batch 'lab/*/walk_*.c3d' --subjects subjects.csv -o results/. "
-        "Rerunning skips the trials done with the same settings and input; failures go to failures.csv "
-        "and the exit status is 1 when any trial failed.",
-    )
+    p = sub.add_parser("batch", description=DESCRIPTION,
+                       help="joint moments of many trials in parallel (Dask): per-trial results and group tables")
     p.add_argument("sources", nargs="+", help="folders (every *.c3d below), glob patterns, or manifest .csv files "
                    "(columns path, subject, condition, mass, height, static)")
     p.add_argument("-o", "--output", required=True, help="output folder: one result folder per trial, and the tables")
