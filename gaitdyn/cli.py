@@ -30,9 +30,9 @@ from gaitdyn.errors import GaitdynError
 COMMANDS = {
     "model": "build a subject-specific URDF from height, mass and sex",
     "moments": "net joint moments, reactions and plots from motion capture",
-    "markers": "a file's marker labels, the marker-set preset they match, and a map template",
+    "markers": "list a file's marker labels, the matching marker-set preset, and write a map template",
     "passive": "passive dynamic walking: periodic gait, stability, slope sweep",
-    "simulate": "walking by optimal control (CasADi, IPOPT): track Winter's stride or predict",
+    "simulate": "walking by optimal control: track Winter's stride or predict (min effort)",
     "replay": "replay a trajectory in 3-D (meshcat): an HTML file, or a live viewer on 127.0.0.1",
     "demo": "run gaitdyn's main job on built-in data",
     "batch": "joint moments of many trials in parallel (Dask): per-trial results and group tables",
