@@ -6,7 +6,7 @@ Subcommands live in :mod:`gaitdyn.commands`, one module each, with ``add_parser(
 * a :class:`~gaitdyn.errors.GaitdynError`, an ``OSError`` or a usage error: exit status 2;
 * SIGINT (Ctrl-C): exit status 130; SIGTERM (``kill``, a supervisor stopping the job): 143.
 
-Signals are installed explicitly for every command (:func:`stop_on_signals`): a job started in the
+Signals are installed explicitly for every command (:func:`gaitdyn.stopping.stop_on_signals`): a job started in the
 background by a non-interactive shell (``cmd &``, ``nohup``) inherits SIGINT as ignored, and Python's
 default leaves SIGTERM killing the process without unwinding. Either signal raises
 :class:`KeyboardInterrupt` in the main thread, so outputs under construction are removed
@@ -19,11 +19,10 @@ import argparse
 import importlib
 import signal
 import sys
-import threading
-from contextlib import contextmanager
 
 from gaitdyn import __version__
 from gaitdyn.errors import GaitdynError
+from gaitdyn.stopping import Terminated, stop_on_signals
 
 #: Subcommand -> one-line help, in the order ``gaitdyn --help`` lists them. Each is the module
 #: ``gaitdyn.commands.<name>``, imported only when its command is parsed (``gaitdyn --help`` stays fast).
@@ -37,42 +36,6 @@ COMMANDS = {
     "demo": "run gaitdyn's main job on built-in data",
     "batch": "joint moments of many trials in parallel (Dask): per-trial results and group tables",
 }
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, delivered like Ctrl-C so that every ``except KeyboardInterrupt`` cleans up."""
-
-
-def _terminate(signum, frame):
-    raise Terminated
-
-
-@contextmanager
-def stop_on_signals():
-    """SIGINT raises KeyboardInterrupt and SIGTERM :class:`Terminated` while the block runs.
-
-    SIGINT gets Python's own handler back even when the process inherited it as ignored. The
-    previous handlers are restored afterwards. Outside the main thread nothing is changed (signals
-    are delivered to the main thread only).
-
-    Examples
-    --------
-    >>> import signal
-    >>> with stop_on_signals():
-    ...     signal.getsignal(signal.SIGINT) is signal.default_int_handler
-    True
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, _terminate)
-    try:
-        yield
-    finally:
-        for s, handler in saved.items():
-            signal.signal(s, handler if handler is not None else signal.SIG_DFL)
 
 
 class _Parser(argparse.ArgumentParser):

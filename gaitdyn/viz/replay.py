@@ -56,15 +56,14 @@ import errno
 import html as _html
 import json
 import os
-import signal
 import socket
 import threading
 import webbrowser
-from contextlib import contextmanager
 from pathlib import Path
 
 from gaitdyn.errors import GaitdynError
 from gaitdyn.io import atomic_write
+from gaitdyn.stopping import stop_on_signals
 from gaitdyn.trajectory import Trajectory
 from gaitdyn.viz.scene import Scene, build_scene
 
@@ -485,44 +484,10 @@ class ReplayServer:
         self.close()
 
 
-def _terminate(signum, frame):
-    raise SystemExit(128 + signum)
-
-
-@contextmanager
-def stop_on_signals():
-    """Make SIGINT raise :class:`KeyboardInterrupt` and SIGTERM exit (status 143), whatever was inherited.
-
-    A process started in the background of a non-interactive shell (``cmd &``) or under ``nohup``
-    inherits SIGINT as ignored, and Python then installs no handler of its own: Ctrl-C or ``kill
-    -INT`` would never stop it. Inside this context both signals stop the main thread; the handlers
-    found on entry come back on exit. Outside the main thread (where signals cannot be handled) it
-    does nothing.
-
-    Examples
-    --------
-    >>> import signal
-    >>> with stop_on_signals():
-    ...     signal.getsignal(signal.SIGINT) is signal.default_int_handler
-    True
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, _terminate)
-    try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler if handler is not None else signal.SIG_DFL)
-
-
 def serve(source, /, *, port: int = 0, open_browser: bool = False, announce=print, **options) -> None:
     """Serve the live viewer until interrupted (SIGINT or Ctrl-C; SIGTERM), then close it.
 
-    SIGINT and SIGTERM are handled explicitly (:func:`stop_on_signals`), so the server stops in the
+    SIGINT and SIGTERM are handled explicitly (:func:`gaitdyn.stopping.stop_on_signals`), so the server stops in the
     foreground, as a background job, under ``nohup`` and under a supervisor alike.
 
     Parameters
@@ -541,8 +506,8 @@ def serve(source, /, *, port: int = 0, open_browser: bool = False, announce=prin
     ------
     KeyboardInterrupt
         On SIGINT, re-raised after the server is closed, so callers can exit with status 130.
-    SystemExit
-        On SIGTERM (status 143), after the server is closed.
+    gaitdyn.stopping.Terminated
+        On SIGTERM (a KeyboardInterrupt; the command exits 143), after the server is closed.
     ReplayServerError
         When the port is out of range, busy or not allowed.
     """
