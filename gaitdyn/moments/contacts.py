@@ -59,6 +59,20 @@ def _inside(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
     return ((points[:, [0, 2]] >= lo[[0, 2]]) & (points[:, [0, 2]] <= hi[[0, 2]])).all(axis=1)
 
 
+def _foot_on(plate, sl: slice, mids: dict, grounded: dict, sides) -> tuple[str, bool]:
+    """The foot a plate's run of load ``sl`` belongs to, and whether another grounded foot was on it.
+
+    The foot is the one the force file names (``plate.side``), else the foot whose heel-toe midpoint
+    stays nearest the centre of pressure.
+    """
+    dist = {s: np.nanmean(np.linalg.norm((mids[s][sl] - plate.cop[sl])[:, [0, 2]], axis=1)) for s in sides}
+    side = min(dist, key=lambda s: dist[s] if np.isfinite(dist[s]) else np.inf)
+    if plate.side is not None and plate.side in sides:
+        side = next(s for s in sides if s == plate.side)  # the force file says which foot
+    crowded = any((_inside(mids[s][sl], plate.corners) & grounded[s][sl]).any() for s in sides if s != side)
+    return side, crowded
+
+
 def assign_plates(plates, lm: dict, rate: float, *, sides=("Right", "Left")) -> dict[str, FootLoads]:
     """Split the plates' loads between the feet.
 
@@ -108,13 +122,7 @@ def assign_plates(plates, lm: dict, rate: float, *, sides=("Right", "Left")) -> 
         for a, b in _runs(loaded):
             any_load = True
             sl = slice(a, b + 1)
-            dist = {s: np.nanmean(np.linalg.norm((mids[s][sl] - plate.cop[sl])[:, [0, 2]], axis=1)) for s in sides}
-            side = min(dist, key=lambda s: dist[s] if np.isfinite(dist[s]) else np.inf)
-            if plate.side is not None and plate.side in sides:
-                side = next(s for s in sides if s == plate.side)  # the force file says which foot
-            others = [s for s in sides if s != side]
-            crowded = any((_inside(mids[s][sl], plate.corners) & grounded[s][sl]).any()
-                          for s in others)
+            side, crowded = _foot_on(plate, sl, mids, grounded, sides)
             clean = (not crowded) and a > 0 and b < n - 1
             loads = out[side]
             loads.force[sl] += plate.force[sl]
