@@ -9,7 +9,7 @@ from gaitdyn.errors import FileFormatError
 
 #: What ``gaitdyn batch --help`` says above the options.
 DESCRIPTION = ("Example: gaitdyn batch data/ -o results/  |  gaitdyn batch manifest.csv -o results/ --scheduler "
-               "tcp://10.0.0.5:8786  |  gaitdyn batch 'lab/*/walk_*.c3d' --subjects subjects.csv -o results/. "
+               "tcp://scheduler-host:8786  |  gaitdyn batch 'lab/*/walk_*.c3d' --subjects subjects.csv -o results/. "
                "Rerunning skips the trials done with the same settings and input; failures go to failures.csv "
                "and the exit status is 1 when any trial failed.")
 
