@@ -6,7 +6,7 @@ Subcommands live in :mod:`gaitdyn.commands`, one module each, with ``add_parser(
 * a :class:`~gaitdyn.errors.GaitdynError`, an ``OSError`` or a usage error: exit status 2;
 * SIGINT (Ctrl-C): exit status 130; SIGTERM (``kill``, a supervisor stopping the job): 143.
 
-Signals are installed explicitly for every command (:func:`stop_on_signals`): a job started in the
+Signals are installed explicitly for every command (:func:`gaitdyn.stopping.stop_on_signals`): a job started in the
 background by a non-interactive shell (``cmd &``, ``nohup``) inherits SIGINT as ignored, and Python's
 default leaves SIGTERM killing the process without unwinding. Either signal raises
 :class:`KeyboardInterrupt` in the main thread, so outputs under construction are removed
@@ -19,50 +19,23 @@ import argparse
 import importlib
 import signal
 import sys
-import threading
-from contextlib import contextmanager
 
 from gaitdyn import __version__
 from gaitdyn.errors import GaitdynError
+from gaitdyn.stopping import Terminated, stop_on_signals
 
-#: Subcommand modules in gaitdyn.commands, in the order ``gaitdyn --help`` lists them.
-COMMANDS = ("model", "moments", "markers", "passive", "simulate", "replay", "demo")
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, delivered like Ctrl-C so that every ``except KeyboardInterrupt`` cleans up."""
-
-
-def _terminate(signum, frame):
-    raise Terminated
-
-
-@contextmanager
-def stop_on_signals():
-    """SIGINT raises KeyboardInterrupt and SIGTERM :class:`Terminated` while the block runs.
-
-    SIGINT gets Python's own handler back even when the process inherited it as ignored. The
-    previous handlers are restored afterwards. Outside the main thread nothing is changed (signals
-    are delivered to the main thread only).
-
-    Examples
-    --------
-    >>> import signal
-    >>> with stop_on_signals():
-    ...     signal.getsignal(signal.SIGINT) is signal.default_int_handler
-    True
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, _terminate)
-    try:
-        yield
-    finally:
-        for s, handler in saved.items():
-            signal.signal(s, handler if handler is not None else signal.SIG_DFL)
+#: Subcommand -> one-line help, in the order ``gaitdyn --help`` lists them. Each is the module
+#: ``gaitdyn.commands.<name>``, imported only when its command is parsed (``gaitdyn --help`` stays fast).
+COMMANDS = {
+    "model": "build a subject-specific URDF from height, mass and sex",
+    "moments": "net joint moments, reactions and plots from motion capture",
+    "markers": "list a file's marker labels, the matching marker-set preset, and write a map template",
+    "passive": "passive dynamic walking: periodic gait, stability, slope sweep",
+    "simulate": "walking by optimal control: track Winter's stride or predict (min effort)",
+    "replay": "replay a trajectory in 3-D (meshcat): an HTML file, or a live viewer on 127.0.0.1",
+    "demo": "run gaitdyn's main job on built-in data",
+    "batch": "joint moments of many trials in parallel (Dask): per-trial results and group tables",
+}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -72,14 +45,34 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {' '.join(message.split())} (see {self.prog} --help)\n")
 
 
+class _LazySubcommands(argparse._SubParsersAction):
+    """Subparsers listed by name and help; the chosen one's module is imported and its parser built on use."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        name = values[0]
+        if name in COMMANDS and not self._name_parser_map[name].get_default("_run"):
+            del self._name_parser_map[name]
+            self._choices_actions = [a for a in self._choices_actions if a.dest != name]
+            module = importlib.import_module(f"gaitdyn.commands.{name}")
+            module.add_parser(self).set_defaults(_run=module.run)
+        super().__call__(parser, namespace, values, option_string)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every subcommand registered."""
+    """The argument parser: every subcommand listed, each built in full only when it is parsed.
+
+    Examples
+    --------
+    >>> args = build_parser().parse_args(["model", "--height", "1.8", "--mass", "70"])
+    >>> args.command, args.height
+    ('model', 1.8)
+    """
     parser = _Parser(prog="gaitdyn", description="Dynamics of human walking.")
+    parser.register("action", "parsers", _LazySubcommands)
     parser.add_argument("--version", action="version", version=f"gaitdyn {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name in COMMANDS:
-        module = importlib.import_module(f"gaitdyn.commands.{name}")
-        module.add_parser(sub).set_defaults(_run=module.run)
+    for name, help_text in COMMANDS.items():
+        sub.add_parser(name, help=help_text)
     return parser
 
 
