@@ -84,6 +84,19 @@ def _numbers(buf: bytes, kind: str, proc: int, count: int):
     return out if kind == "f4" else out.astype(np.int64)
 
 
+def _decode(data: bytes, q: int, ptype: int, dims: list, proc: int):
+    """A parameter's value starting at byte ``q``: strings for type -1, else an array (Fortran order)."""
+    if ptype == -1:
+        width = dims[0] if dims else 1
+        count = int(np.prod(dims[1:])) if len(dims) > 1 else 1
+        text = data[q:q + width * count].decode("latin-1")
+        value = [text[k * width:(k + 1) * width].rstrip(" \x00") for k in range(count)]
+        return value[:1] if len(dims) <= 1 else value
+    count = int(np.prod(dims)) if dims else 1
+    value = _numbers(data[q:q + count * abs(ptype)], _TYPES[abs(ptype)], proc, count)
+    return value.reshape(dims, order="F") if dims else value.reshape(1)
+
+
 def read_parameters(path) -> dict:
     """The parameter section of a C3D file, as ``{GROUP: {NAME: {'value': ..., 'type': ...}}}``.
 
@@ -133,18 +146,7 @@ def read_parameters(path) -> dict:
             else:
                 ptype, ndims = int(np.frombuffer(data, "i1", 1, q + 2)[0]), int(data[q + 3])
                 dims = [int(d) for d in data[q + 4:q + 4 + ndims]]
-                q += 4 + ndims
-                if ptype == -1:
-                    width = dims[0] if dims else 1
-                    count = int(np.prod(dims[1:])) if ndims > 1 else 1
-                    text = data[q:q + width * count].decode("latin-1")
-                    value = [text[k * width:(k + 1) * width].rstrip(" \x00") for k in range(count)]
-                    if ndims <= 1:
-                        value = value[:1]
-                else:
-                    count = int(np.prod(dims)) if ndims else 1
-                    value = _numbers(data[q:q + count * abs(ptype)], _TYPES[abs(ptype)], proc, count)
-                    value = value.reshape(dims, order="F") if ndims else value.reshape(1)
+                value = _decode(data, q + 4 + ndims, ptype, dims, proc)
                 pending.append((gid, name, {"value": value, "type": ptype}))
             if step == 0:
                 break

@@ -442,12 +442,7 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     if not (lo <= mass <= hi):
         raise SubjectParameterError(f"mass must be between {lo:g} and {hi:g} kg, got {mass!r}")
     ik_t, grf_t = read_sto(ik), read_sto(grf)
-    given_text = isinstance(urdf, str) and urdf.lstrip().startswith("<")
-    text = urdf if given_text else read_urdf(urdf)
-    try:
-        pm = load(text, gravity=GRAVITY_VECTOR).model
-    except ModelError as exc:
-        raise exc if given_text else ModelError(f"{urdf}: {exc}") from None
+    text, pm = _urdf_model(urdf)
     _check_ik_coordinates(ik, ik_t.columns, pm)
     if len(ik_t.time) < 3:
         raise FileFormatError(f"{ik}: {len(ik_t.time)} rows; velocities and accelerations need at least 3")
@@ -466,25 +461,41 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     if cutoff is not None:
         root, angles = (filters.butter(x, rate, cutoff=cutoff) for x in (root, angles))
     state = planar_state(pm, ik_t.time, root, angles)
-    plates = grf_from_table(grf_t)
+    loads, contacts = _opensim_feet(grf_t, grf, pm, rate, cutoff)
+    columns = {}
+    result = _inverse(pm, state, contacts, mass, columns)
+    check_result_columns(ik_t.time, columns, f"{ik} and {grf} (inDegrees, units, every force column present)")
+    return MomentsResult(ik_t.time, columns, {"body7": (text, pm)}, {"body7": state}, {"body7": result}, loads,
+                         {}, [], (), mass, float("nan"), "argument", None, tuple(loads),
+                         {s: loads[s].cop for s in loads}, ["inputs: OpenSim coordinates and ground reactions"])
+
+
+def _urdf_model(urdf) -> tuple[str, object]:
+    """URDF text and its Pinocchio model, from text or a path (a path's errors name the file)."""
+    given_text = isinstance(urdf, str) and urdf.lstrip().startswith("<")
+    text = urdf if given_text else read_urdf(urdf)
+    try:
+        return text, load(text, gravity=GRAVITY_VECTOR).model
+    except ModelError as exc:
+        raise exc if given_text else ModelError(f"{urdf}: {exc}") from None
+
+
+def _opensim_feet(grf_t, grf, pm, rate: float, cutoff: float | None) -> tuple[dict, list]:
+    """Each foot's load from an OpenSim ground-reaction table (every foot of ``pm`` must have one)."""
     names = [c for c in grf_t.columns if c.endswith("ground_force_vx")]
     sides = [_grf_side(c, i) for i, c in enumerate(names)]
     unloaded = [s.value for s in Side if pm.existFrame(f"foot_{s.code}") and s not in sides]
     if unloaded:
         raise FileFormatError(f"{grf}: no ground-reaction columns for the {' and '.join(unloaded)} foot "
                               f"({unloaded[0][0].lower()}_ground_force_vx ...): give every foot's (zeros in swing)")
-    loads, contacts, columns = {}, [], {}
-    for side, plate in zip(sides, plates, strict=True):
+    loads, contacts = {}, []
+    for side, plate in zip(sides, grf_from_table(grf_t), strict=True):
         force = filters.butter(plate.force, rate, cutoff=cutoff) if cutoff is not None else plate.force
         loaded = np.abs(force[:, 1]) > 0
         cop = np.where(loaded[:, None], plate.cop, np.nan)
         loads[side] = FootLoads(force, cop, np.nan_to_num(plate.free_moment))
         contacts.append(ContactLoad(f"foot_{side.code}", force=force, cop=cop, moment=loads[side].free_moment))
-    result = _inverse(pm, state, contacts, mass, columns)
-    check_result_columns(ik_t.time, columns, f"{ik} and {grf} (inDegrees, units, every force column present)")
-    return MomentsResult(ik_t.time, columns, {"body7": (text, pm)}, {"body7": state}, {"body7": result}, loads,
-                         {}, [], (), mass, float("nan"), "argument", None, tuple(loads),
-                         {s: loads[s].cop for s in loads}, ["inputs: OpenSim coordinates and ground reactions"])
+    return loads, contacts
 
 
 def _check_ik_coordinates(path, columns, pm) -> None:
