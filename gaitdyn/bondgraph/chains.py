@@ -103,9 +103,9 @@ class PlanarChain:
     A pendulum of one point-like rod (pinned), 1 kg with its CoM 1 m below the pin:
 
     >>> seg = PlanarSegment("rod", None, "root", (0.0, 0.0), 1.0, (0.0, -1.0), 0.0)
-    >>> chain = PlanarChain([seg], floating=False, gravity=9.81)
+    >>> chain = PlanarChain([seg], floating=False, gravity=10.0)
     >>> chain.coordinates, round(float(chain.equations.accelerations([0.5], [0.0], [0.0])[0]), 4)
-    (['theta_rod'], -4.7032)
+    (['theta_rod'], -4.7943)
     """
 
     def __init__(self, segments, *, floating: bool, gravity: float = STANDARD_GRAVITY):

@@ -342,12 +342,12 @@ class MassMatrixEquations(_Equations):
     ...     _ = g.add("MTF", f"T{c}", TrigModulus(1.0, phase, (1.0,)))
     ...     _ = g.add("1", f"v{c}"), g.add("I", f"m{c}", 2.0)
     ...     _ = g.connect("w", f"T{c}"), g.connect(f"T{c}", f"v{c}"), g.connect(f"v{c}", f"m{c}")
-    >>> _ = g.add("Se", "g", -2.0 * 9.81); _ = g.connect("g", "vy")
+    >>> _ = g.add("Se", "g", -2.0 * 10.0); _ = g.connect("g", "vy")
     >>> eq = MassMatrixEquations(g)
     >>> float(eq.mass_matrix([0.3])[0, 0]), round(float(eq.accelerations([0.0], [0.0])[0]), 6) + 0.0
     (2.0, 0.0)
     >>> round(float(eq.accelerations([np.pi / 2], [0.0])[0]), 4)   # horizontal: -g / l
-    -9.81
+    -10.0
     """
 
     def __init__(self, graph: BondGraph):

@@ -55,10 +55,10 @@ def forward_dynamics(model: pin.Model, q, v, tau, contacts=()) -> np.ndarray:
     --------
     >>> from gaitdyn.anthropometry import segment_parameters
     >>> from gaitdyn.models import leg3, load
-    >>> model = load(leg3(segment_parameters(1.8, 75.0)), gravity=(0, -9.81, 0)).model
+    >>> model = load(leg3(segment_parameters(1.8, 75.0)), gravity=(0, -10.0, 0)).model
     >>> a = forward_dynamics(model, [[0, 1, 1, 0, 0, 0]], np.zeros((1, 5)), np.zeros((1, 5)))
     >>> (a.round(6) + 0.0).tolist()  # a free-falling straight leg
-    [[0.0, -9.81, 0.0, 0.0, 0.0]]
+    [[0.0, -10.0, 0.0, 0.0, 0.0]]
     """
     q, v = _qv(model, q, v)
     tau = as_frames("tau", tau, model.nv, q.shape[0])
@@ -92,10 +92,10 @@ def nonlinear_effects(model: pin.Model, q, v) -> np.ndarray:
     --------
     >>> from gaitdyn.anthropometry import segment_parameters
     >>> from gaitdyn.models import leg3, load
-    >>> model = load(leg3(segment_parameters(1.8, 75.0)), gravity=(0, -9.81, 0)).model
+    >>> model = load(leg3(segment_parameters(1.8, 75.0)), gravity=(0, -10.0, 0)).model
     >>> h = nonlinear_effects(model, [[0, 1, 1, 0, 0, 0]], np.zeros((1, 5)))
-    >>> round(float(h[0, 1]), 3)  # m g, N
-    146.12
+    >>> round(float(h[0, 1]), 3)  # m g, N (g = 10 m/s^2 here)
+    148.95
     """
     q, v = _qv(model, q, v)
     return _per_frame(model, pin.nonLinearEffects, (model.nv,), q, v)
@@ -123,10 +123,10 @@ def potential_energy(model: pin.Model, q) -> np.ndarray:
     --------
     >>> from gaitdyn.anthropometry import segment_parameters
     >>> from gaitdyn.models import leg3, load
-    >>> model = load(leg3(segment_parameters(1.8, 75.0)), gravity=(0, -9.81, 0)).model
+    >>> model = load(leg3(segment_parameters(1.8, 75.0)), gravity=(0, -10.0, 0)).model
     >>> pe = potential_energy(model, [[0, 1, 1, 0, 0, 0], [0, 2, 1, 0, 0, 0]])
     >>> round(float(pe[1] - pe[0]), 3)  # m g * 1 m
-    146.12
+    148.95
     """
     q, _ = _qv(model, q)
     return _per_frame(model, pin.computePotentialEnergy, (), q)

@@ -94,10 +94,10 @@ class InverseDynamicsResult:
         --------
         >>> from gaitdyn.anthropometry import segment_parameters
         >>> from gaitdyn.models import leg3, load
-        >>> model = load(leg3(segment_parameters(1.8, 75.0)), gravity=(0, -9.81, 0)).model
+        >>> model = load(leg3(segment_parameters(1.8, 75.0)), gravity=(0, -10.0, 0)).model
         >>> r = inverse_dynamics(model, [[0, 1, 1, 0, 0, 0]], np.zeros((1, 5)), np.zeros((1, 5)))
         >>> round(float(r.moment("knee_r")[0]), 4)  # the foot's CoM lies in front of the ankle
-        0.542
+        0.5525
         """
         if joint not in self.joint_names:
             raise InputShapeError(f"no joint {joint!r}; joints: {', '.join(self.joint_names)}")
