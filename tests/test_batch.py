@@ -32,8 +32,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SUBJECTS = {"tall": (1.80, 72.6, 1.20, 100.0, 0), "short": (1.70, 65.0, 1.10, 96.0, 1)}
 COPIES = {"tall": ("p01", "p02", "p03"), "short": ("p04", "p05")}  # subject ids the copies go under
 CONDITIONS = ("slow", "fast")
-RESULT_FILES = {"moments.csv", "cycles.csv", "moments.sto", "ik.mot", "grf.mot", "model.urdf", "trajectory.npz",
-                "settings.json", "input.sha256", "cycles.parquet", "summary.json", OUTPUT_MARK}
+RESULT_FILES = {"moments.csv", "cycles.csv", "cycle_list.csv", "moments.sto", "ik.mot", "grf.mot", "model.urdf",
+                "trajectory.npz", "settings.json", "input.sha256", "cycles.parquet", "summary.json", OUTPUT_MARK}
 
 
 @pytest.fixture(scope="module")
@@ -154,7 +154,7 @@ def test_broken_files_are_isolated(lab, capsys):
         failures = {r["trial"]: r["error"] for r in csv.DictReader(fh)}
     assert set(failures) == {"bad/truncated", "bad/wrong_markers", "bad/no_contact"}
     assert "truncated" in failures["bad/truncated"]
-    assert "absent landmarks" in failures["bad/wrong_markers"]
+    assert "no marker-set preset" in failures["bad/wrong_markers"]
     assert "no plate contact" in failures["bad/no_contact"]
     assert all("\n" not in e and e.split(":")[0].endswith("Error") for e in failures.values())
     ref = (lab["ref"] / "tall" / "moments.csv").read_bytes()
