@@ -14,13 +14,14 @@ Usage: ``python pipelines/bench_batch.py [--trials 200] [--serial 10] [--workers
    cycle, variable, percent) once in ``cycles.parquet`` and every cycle of every trial there.
 5. ``gaitdyn --help``: whole-process wall time (best and median of 7).
 6. ``compute_moments`` + ``write_outputs`` (data files) seconds per trial-minute, 1 minute vs 60 minutes of the
-   synthetic trial repeated end to end (``bench_moments.repeated``; a timing load).
+   synthetic trial repeated end to end in memory (:func:`repeated`; a timing load).
 
 The machine's load average and busiest other processes are printed first: the numbers depend on
 what else runs.
 """
 
 import argparse
+import dataclasses
 import os
 import shutil
 import statistics
@@ -30,22 +31,35 @@ import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+import numpy as np
+import pyarrow.parquet as pq
 
-import pyarrow.parquet as pq  # noqa: E402
-from bench_moments import repeated  # noqa: E402
-
-from gaitdyn.batch.adapter import options_from  # noqa: E402
-from gaitdyn.batch.run import run_batch  # noqa: E402
-from gaitdyn.batch.sources import collect_trials  # noqa: E402
-from gaitdyn.batch.trial import STAGING, process_trial  # noqa: E402
-from gaitdyn.datasets import generate_trial, write_trial  # noqa: E402
-from gaitdyn.mocap.readers import read_trial  # noqa: E402
-from gaitdyn.moments.outputs import write_outputs  # noqa: E402
-from gaitdyn.moments.pipeline import compute_moments  # noqa: E402
+from gaitdyn.batch.adapter import options_from
+from gaitdyn.batch.run import run_batch
+from gaitdyn.batch.sources import collect_trials
+from gaitdyn.batch.trial import STAGING, process_trial
+from gaitdyn.datasets import generate_trial, write_trial
+from gaitdyn.mocap.readers import read_trial
+from gaitdyn.moments.outputs import write_outputs
+from gaitdyn.moments.pipeline import compute_moments
 
 SUBJECTS = {"tall": (1.80, 72.6, 1.20, 100.0, 0), "short": (1.70, 65.0, 1.10, 96.0, 1)}
 
+
+
+def repeated(trial, minutes: float):
+    """The trial's frames repeated until it lasts ``minutes`` (in memory: the reader is not timed)."""
+    reps = int(np.ceil(minutes * 60 / (trial.time[-1] - trial.time[0])))
+    n = len(trial.time)
+
+    def tile(a):
+        return np.concatenate([a] * reps)
+
+    plates = [dataclasses.replace(p, force=tile(p.force), moment=tile(p.moment), free_moment=tile(p.free_moment),
+                                  cop=tile(p.cop)) for p in trial.forceplates]
+    return dataclasses.replace(trial, markers={k: tile(v) for k, v in trial.markers.items()},
+                               time=trial.time[0] + np.arange(n * reps) / trial.point_rate, forceplates=plates,
+                               analogs={}, events=[], model_outputs={})
 
 def machine_load() -> str:
     top = subprocess.run(["ps", "-eo", "pcpu,args", "--sort=-pcpu"], capture_output=True, text=True).stdout
