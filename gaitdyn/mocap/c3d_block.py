@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from gaitdyn.errors import FileFormatError
+from gaitdyn.mocap.c3d_check import checked_section, iter_records
 
 __all__ = ["read_block", "read_parameters", "frame_count"]
 
@@ -107,7 +108,8 @@ def read_parameters(path) -> dict:
     Raises
     ------
     FileFormatError
-        Not a C3D file, or a parameter section that runs past the end of the file.
+        Not a C3D file, or a parameter section that breaks the format
+        (:func:`gaitdyn.mocap.c3d_check.checked_section`).
 
     Examples
     --------
@@ -115,42 +117,18 @@ def read_parameters(path) -> dict:
     array([100.])
     """
     path = Path(path)
+    head, section, endian = checked_section(path)
+    proc = section[3]
+    groups, names, pending = {}, {}, []
     try:
-        with open(path, "rb") as fh:
-            data = fh.read(512)
-            if len(data) < 512 or data[1] != 0x50:
-                raise FileFormatError(f"{path}: not a C3D file (byte 2 of the header is not 0x50)")
-            start = (data[0] - 1) * 512
-            fh.seek(start)
-            data = data[:start].ljust(start, b"\0") + fh.read(4)
-            if len(data) < start + 4:
-                raise FileFormatError(f"{path}: the parameter section lies past the end of the file")
-            data += fh.read(max(data[start + 2], 1) * 512 - 4)  # byte 3: the number of parameter blocks
-    except OSError as exc:
-        raise FileFormatError(f"{path}: cannot be read ({exc})") from exc
-    proc = data[start + 3]
-    i2 = ">i2" if proc == 86 else "<i2"
-    groups, names, pos = {}, {}, start + 4
-    pending = []
-    try:
-        while True:
-            nchar, gid = (int(v) for v in np.frombuffer(data, "i1", 2, pos))
-            if nchar == 0:
-                break
-            name = data[pos + 2:pos + 2 + abs(nchar)].decode("latin-1").strip()
-            off = q = pos + 2 + abs(nchar)
-            step = int(np.frombuffer(data, i2, 1, off)[0])
-            if gid < 0:
-                names[-gid] = name
+        for rec in iter_records(section, endian, str(path), (head[0] - 1) * 512):
+            name = rec.name.strip()
+            if rec.group < 0:
+                names[-rec.group] = name
                 groups.setdefault(name, {})
             else:
-                ptype, ndims = int(np.frombuffer(data, "i1", 1, q + 2)[0]), int(data[q + 3])
-                dims = [int(d) for d in data[q + 4:q + 4 + ndims]]
-                value = _decode(data, q + 4 + ndims, ptype, dims, proc)
-                pending.append((gid, name, {"value": value, "type": ptype}))
-            if step == 0:
-                break
-            pos = off + step
+                value = _decode(section, rec.data, rec.dtype, list(rec.dims), proc)
+                pending.append((rec.group, name, {"value": value, "type": rec.dtype}))
     except (ValueError, IndexError, KeyError) as exc:
         raise FileFormatError(f"{path}: the parameter section cannot be read ({exc})") from exc
     for gid, name, entry in pending:

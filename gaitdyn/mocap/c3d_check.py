@@ -42,8 +42,8 @@ import numpy as np
 
 from gaitdyn.errors import FileFormatError
 
-__all__ = ["Record", "check_c3d", "check_c3d_bytes", "check_parameters", "check_plate_geometry", "iter_records",
-           "parameter_section"]
+__all__ = ["Record", "check_c3d", "check_c3d_bytes", "check_parameters", "check_plate_geometry", "checked_section",
+           "iter_records", "parameter_section"]
 
 BLOCK = 512
 #: C3D data types: code -> bytes per element.
@@ -62,21 +62,29 @@ def check_c3d(path: str | os.PathLike) -> None:
     path : str or path
         The file.
     """
+    checked_section(path)
+
+
+def checked_section(path: str | os.PathLike) -> tuple[bytes, bytes, str]:
+    """The header block, the parameter section and its struct byte order, checked as in :func:`check_c3d`."""
     path = Path(path)
     if not path.is_file():
         raise FileFormatError(f"{path}: no such file; give the path of a .c3d file")
     size = path.stat().st_size
-    with open(path, "rb") as fh:
-        head = fh.read(BLOCK)
-        if len(head) == BLOCK and 1 <= head[0] and (head[0] - 1) * BLOCK + 4 <= size:
-            fh.seek((head[0] - 1) * BLOCK)
-            phead = fh.read(4)
-            n_blocks = phead[2] if len(phead) == 4 else 0
-            fh.seek((head[0] - 1) * BLOCK)
-            section = fh.read(max(n_blocks, 1) * BLOCK)
-        else:
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(BLOCK)
             section = b""
+            if len(head) == BLOCK and 1 <= head[0] and (head[0] - 1) * BLOCK + 4 <= size:
+                fh.seek((head[0] - 1) * BLOCK)
+                phead = fh.read(4)
+                n_blocks = phead[2] if len(phead) == 4 else 0
+                fh.seek((head[0] - 1) * BLOCK)
+                section = fh.read(max(n_blocks, 1) * BLOCK)
+    except OSError as exc:
+        raise FileFormatError(f"{path}: cannot be read ({exc.strerror})") from None
     _check(head, section, size, str(path))
+    return head, section[:section[2] * BLOCK], _PROCESSORS[section[3]]
 
 
 def check_c3d_bytes(content: bytes, name: str = "<bytes>") -> None:
