@@ -144,21 +144,57 @@ def test_toe_off_lines_on_cycle_plots(walk):
     assert [ln.get_label() for ln in fig.axes[0].get_lines()] == ["right", "left", "toe-off (right)"]
 
 
-def test_reference_curves_by_default():
-    """Winter's subject behind the angles when the shared data hold Table A.1; the figure says what it is."""
-    from conftest import shared_path
-
-    shared_path("data", "winter", "WinterTableA1.txt")
-    flat = {"r": np.zeros(101)}  # one cycle: no SD band of its own
-    fig = plot_joint_angles({"knee flexion": flat, "hip flexion": flat})
+def test_normative_bands_by_default():
+    """The shipped Schwartz (2008) bands behind angles and moments; the figure cites them; none for others."""
+    flat = {"r": np.zeros(101)}
+    fig = plot_joint_angles({"knee flexion": flat, "hip flexion": flat, "ankle dorsiflexion": flat})
     for ax in fig.axes:
-        (ref,) = [ln for ln in ax.get_lines() if ln.get_label() == "reference (1 subject)"]
-        assert len(ax.collections) == 0  # one stride: a line, no SD band
-    knee = [ln for ln in fig.axes[0].get_lines() if ln.get_label() == "reference (1 subject)"][0].get_ydata()
-    assert 55 <= knee.max() <= 75  # peak swing knee flexion of normal walking
-    assert knee[np.argmax(knee)] == knee.max() and 60 <= np.argmax(knee) <= 80  # in swing, 60-80 % of the cycle
-    assert "Winter (2009) Table A.1" in fig._supxlabel.get_text()
-    moments = plot_joint_moments({"knee extension": flat})
-    assert "no normative reference" in moments._supxlabel.get_text()
+        assert [ln.get_label() for ln in ax.get_lines()] == ["normative", "right"]
+        assert len(ax.collections) == 1  # the normative SD band (one cycle of the subject: no band of its own)
+    assert "Schwartz, Rozumalski & Trost (2008)" in fig._supxlabel.get_text()
+    moments = plot_joint_moments({"knee extension": flat, "ankle plantarflexion": flat})
+    assert all(len(ax.collections) == 1 for ax in moments.axes)
+    assert "Schwartz" in moments._supxlabel.get_text()
+    assert "no normative band" in plot_joint_moments({"hip power": flat})._supxlabel.get_text()
     assert [ln.get_label() for ln in plot_joint_angles({"knee flexion": flat}, normative=None).axes[0].get_lines()] \
         == ["right"]
+
+
+def test_shipped_moment_bands_are_normal_walking():
+    """The shipped moment means meet normal walking's peaks (Winter 2009, as issue 14's ranges) where expected."""
+    from gaitdyn.viz.normative import shipped
+
+    def peak(name, lo, hi):
+        pct, mean, sd = read_normative(shipped()[name][0])
+        window = (pct >= lo) & (pct <= hi)
+        return mean[window].max(), np.all(sd >= 0)
+
+    ankle, ok_a = peak("ankle plantarflexion", 40, 60)  # push-off
+    knee, ok_k = peak("knee extension", 5, 25)  # loading response
+    hip, ok_h = peak("hip extension", 0, 20)
+    assert ok_a and ok_k and ok_h
+    assert 1.2 <= ankle <= 1.8 and 0.3 <= knee <= 1.0 and 0.3 <= hip <= 1.2
+
+
+def test_shipped_angle_bands_agree_with_winters_stride():
+    """Two independent sources of normal walking: Winter's Table A.1 stride (computed by gaitdyn) against the
+    shipped Schwartz (2008) bands. Knee: same shape, inside 2 SD; hip: same shape, lower by the pelvic tilt
+    the Plug-in-Gait hip angle includes (about 10°, as gaitdyn.viz.normative says)."""
+    from conftest import shared_path
+
+    from gaitdyn.mocap.events import normalise_cycle
+    from gaitdyn.mocap.winter import read_winter_table
+    from gaitdyn.moments.pipeline import compute_moments
+    from gaitdyn.viz.normative import shipped
+
+    r = compute_moments(read_winter_table(shared_path("data", "winter", "WinterTableA1.txt")), height=1.56,
+                        mass=55.7, sex="female", model="leg3", side="right", allow_no_plates=True)
+    first = r.cycles_of("r")[0]
+    out = {}
+    for joint, name in (("hip", "hip flexion"), ("knee", "knee flexion")):
+        pct, mean, sd = read_normative(shipped()[name][0])
+        cycle = normalise_cycle(r.time, r.angle(joint, "r"), first.start, first.end)
+        winter = np.interp(pct, np.linspace(0, 100, 101), cycle)
+        out[joint] = (np.corrcoef(winter, mean)[0, 1], np.mean(winter - mean), np.abs(winter - mean) <= 2 * sd)
+    assert out["knee"][0] >= 0.9 and out["knee"][2].all()
+    assert out["hip"][0] >= 0.9 and -15.0 <= out["hip"][1] <= -5.0

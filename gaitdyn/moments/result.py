@@ -44,6 +44,17 @@ class Cycle:
         """s."""
         return self.end - self.start
 
+    @property
+    def foot_off_percent(self) -> float | None:
+        """The foot off in percent of the cycle (the stance's share of it); None when none was found.
+
+        Examples
+        --------
+        >>> Cycle(Side.RIGHT, 1.0, 2.2, 1.72, True).foot_off_percent
+        60.0
+        """
+        return None if self.foot_off is None else round(100.0 * (self.foot_off - self.start) / self.duration, 9)
+
     def mask(self, time: np.ndarray) -> np.ndarray:
         """The frames of ``time`` (s) inside the cycle, ends included."""
         return (time >= self.start) & (time <= self.end)

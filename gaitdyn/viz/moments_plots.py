@@ -36,8 +36,22 @@ def _by_variable(curves: dict, unit: str) -> dict:
     return groups
 
 
+def _toe_off(result, kinetic: bool) -> dict:
+    """Per side, the foot off (% of cycle) of the cycles :func:`cycle_curves` averages."""
+    out = {}
+    for side in result.sides:
+        pct = [c.foot_off_percent for c in result.cycles_of(side)
+               if c.stride_ok and c.foot_off is not None and (c.on_plate or not kinetic)]
+        if pct:
+            out[side] = pct
+    return out
+
+
 def plot_result(result, folder) -> dict[str, str]:
     """Draw the result's angle, moment and ground-reaction plots into ``folder``; their names by kind.
+
+    The angle and moment plots have the shipped normative bands behind (:mod:`gaitdyn.viz.normative`)
+    and each side's mean foot off as a dotted line.
 
     Examples
     --------
@@ -49,11 +63,11 @@ def plot_result(result, folder) -> dict[str, str]:
     written = {}
     angles = _by_variable(curves, "deg")
     if angles:
-        plot_joint_angles(angles, path=folder / PLOTS["angles_png"])
+        plot_joint_angles(angles, path=folder / PLOTS["angles_png"], toe_off=_toe_off(result, kinetic=False))
         written["angles_png"] = PLOTS["angles_png"]
     moments = _by_variable(curves, "Nm_per_kg")
     if moments:
-        plot_joint_moments(moments, path=folder / PLOTS["moments_png"])
+        plot_joint_moments(moments, path=folder / PLOTS["moments_png"], toe_off=_toe_off(result, kinetic=True))
         written["moments_png"] = PLOTS["moments_png"]
     forces = {s: np.where(result.loads[s].loaded[:, None], result.loads[s].force, np.nan) for s in result.loads}
     plot_grf(result.time, forces, body_weight=result.mass * GRAVITY, path=folder / PLOTS["grf_png"])
