@@ -372,3 +372,18 @@ def test_demo_refuses_a_folder_it_did_not_write(lab, tmp_path):
     assert sorted(os.listdir(mine)) == ["subject_body7.urdf"]
     assert rc == 2
     _one_line(err, "gaitdyn demo: error:", "not a gaitdyn output folder")
+
+
+def test_moments_refuses_to_replace_the_folder_holding_its_input(lab, lab_trial, tmp_path):
+    """``-o`` naming a gaitdyn output folder that holds the trial being read: refused before anything is lost."""
+    c3d, _ = lab_trial
+    res = tmp_path / "res"
+    rc, err = lab.run("moments", c3d, "--no-plots", "-o", res)
+    assert rc == 0, err
+    inside = res / "walk.c3d"
+    shutil.copy(c3d, inside)
+    before = _snapshot(res)
+    rc, err = lab.run("moments", inside, "--no-plots", "-o", res)
+    assert rc == 2
+    _one_line(err, "gaitdyn moments: error:", "walk.c3d")
+    assert _snapshot(res) == before

@@ -107,11 +107,14 @@ def fill_folder(result, folder, *, plots: bool = True, replay: bool = False) -> 
     return written
 
 
-def write_result(result, out, *, plots: bool = True, replay: bool = False) -> dict[str, Path]:
-    """:func:`fill_folder` into the folder ``out``, created or replaced whole, or not at all."""
+def write_result(result, out, *, plots: bool = True, replay: bool = False, inputs=()) -> dict[str, Path]:
+    """:func:`fill_folder` into the folder ``out``, created or replaced whole, or not at all.
+
+    ``out`` is refused when it holds one of ``inputs`` (the files the run read) or the result's source.
+    """
     out = Path(out)
     try:
-        with output_dir(out) as tmp:
+        with output_dir(out, (*inputs, result.source)) as tmp:
             written = fill_folder(result, tmp, plots=plots, replay=replay)
     except FileNotFoundError as exc:
         raise OutputError(f"cannot write {out}: {exc}") from exc
@@ -122,7 +125,8 @@ def run(args) -> int:
     say = (lambda msg: print(msg, file=sys.stderr)) if sys.stderr.isatty() else (lambda msg: None)
     result = _compute(args, say)
     say("writing outputs ...")
-    paths = write_result(result, args.output, plots=not args.no_plots, replay=args.replay)
+    inputs = (args.trial, args.settings, args.ik, args.grf, args.loads, args.static, args.urdf)
+    paths = write_result(result, args.output, plots=not args.no_plots, replay=args.replay, inputs=inputs)
     for note in result.notes:
         print(note)
     for kind, path in paths.items():
