@@ -10,6 +10,9 @@ pairs: the same seed always gives the same cases, so a failure can be reproduced
 - OpenSim text (MOT/STO): header fields (``nRows``, ``nColumns``, ``inDegrees``, ``endheader``)
   missing or malformed, columns dropped, cells set to huge, non-finite or non-numeric values,
   time running backwards or repeated, rows cut short, empty and binary files.
+- TRC (OpenSim markers): the header values (``DataRate``, ``NumFrames``, ``NumMarkers``, ``Units``)
+  missing or malformed, a marker's columns or label dropped, cells set to huge, non-finite or
+  non-numeric values, time running backwards or stuck, rows cut short, empty and binary files.
 - URDF: masses and inertias that are negative, zero, non-finite or not physically possible,
   entity declarations, mesh paths leaving the model's folder, a path in place of the XML, a BOM,
   bytes that are not UTF-8, an empty file.
@@ -172,6 +175,63 @@ def opensim_cases(name: str, text: str, *, seed: int = 0, cells: int = 8) -> lis
     out.append((f"{name}:short-row", _join(header, columns, rows[:5] + [rows[5][:3]] + rows[6:])))
     out.append((f"{name}:rows-cut", _join(header, columns, rows[: len(rows) // 2])))
     out.append((f"{name}:header-only", _join(header, columns, [])))
+    out.append((f"{name}:empty", ""))
+    out.append((f"{name}:binary", "".join(chr(rng.randrange(1, 256)) for _ in range(2000))))
+    return out
+
+
+def _trc_parts(text: str) -> tuple[list[str], list[list[str]]]:
+    """The five header lines (kept as text) and the data rows (split on tabs, blank lines dropped)."""
+    lines = text.splitlines()
+    return lines[:5], [ln.split("\t") for ln in lines[5:] if ln.strip()]
+
+
+def _trc_join(header: list[str], rows: list[list[str]]) -> str:
+    return "\n".join(header + ["\t".join(r) for r in rows]) + "\n"
+
+
+def trc_cases(name: str, text: str, *, seed: int = 0, cells: int = 3) -> list[tuple[str, str]]:
+    """Malformed variants of one valid TRC file (OpenSim's marker format: five header lines, then rows)."""
+    rng = random.Random(f"{seed}:{name}")
+    header, rows = _trc_parts(text)
+    keys, values = header[1].split("\t"), header[2].split("\t")
+    slots = [i for i, v in enumerate(values) if v.strip()]  # values are padded with empty fields
+    out = []
+    bad = {"DataRate": ["0", "-100", "inf", "nan", "abc", ""], "NumFrames": ["0", "-1", "abc", "99999999"],
+           "NumMarkers": ["0", "abc", "999"], "Units": ["", "furlongs", "m"]}
+    for key, choices in bad.items():
+        at = slots[keys.index(key)]
+        for value in choices:
+            v2 = list(values)
+            v2[at] = value
+            out.append((f"{name}:header:{key}={value!r}", _trc_join([*header[:2], "\t".join(v2), *header[3:]], rows)))
+    out.append((f"{name}:no-header-values", _trc_join(header[:2] + header[3:], rows)))
+    labels = header[3].split("\t")
+    for marker in ("R.ASIS", "L.Heel", "R.Toe"):
+        j = labels.index(marker)
+        no_cols = [r[:j] + r[j + 3:] for r in rows]
+        l2 = labels[:j] + labels[j + 3:]
+        axes = header[4].split("\t")
+        a2 = axes[:j] + axes[j + 3:]
+        out.append((f"{name}:drop:{marker}", _trc_join([*header[:3], "\t".join(l2), "\t".join(a2)], no_cols)))
+        l3 = list(labels)
+        l3[j] = ""
+        out.append((f"{name}:unlabelled:{marker}", _trc_join([*header[:3], "\t".join(l3), header[4]], rows)))
+    for value in ("1e300", "nan", "inf", "abc", ""):
+        for _ in range(cells):
+            r2 = [list(r) for r in rows]
+            i, j = rng.randrange(len(rows)), rng.randrange(1, len(rows[0]))
+            r2[i][j] = value
+            out.append((f"{name}:cell[{i},{j}]={value!r}", _trc_join(header, r2)))
+    r2 = [[r[0], q[1], *r[2:]] for r, q in zip(rows, rows[::-1], strict=True)]
+    out.append((f"{name}:time-reversed", _trc_join(header, r2)))
+    r2 = [list(r) for r in rows]
+    for r in r2[len(r2) // 2:]:
+        r[1] = r2[len(r2) // 2][1]
+    out.append((f"{name}:time-stuck", _trc_join(header, r2)))
+    out.append((f"{name}:short-row", _trc_join(header, rows[:5] + [rows[5][:7]] + rows[6:])))
+    out.append((f"{name}:rows-cut", _trc_join(header, rows[: len(rows) // 3])))
+    out.append((f"{name}:header-only", _trc_join(header, [])))
     out.append((f"{name}:empty", ""))
     out.append((f"{name}:binary", "".join(chr(rng.randrange(1, 256)) for _ in range(2000))))
     return out

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 from conftest import shared_path
-from fuzz_cases import c3d_cases, opensim_cases, urdf_cases
+from fuzz_cases import c3d_cases, opensim_cases, trc_cases, urdf_cases
 
 HERE = Path(__file__).resolve().parent
 C3D_FILES = ("c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d", "c3dorg_sample00_MotionAnalysis_Walk1.c3d",
@@ -134,6 +134,26 @@ def test_fuzz_opensim_text(tmp_path, opensim_inputs):
     results = _run(cases, tmp_path)
     counts, bad = _judge(cases, results)
     _report("OpenSim text", cases, results, counts)
+    assert not bad, f"{len(bad)} of {len(cases)} cases misbehaved:\n" + "\n".join(bad)
+
+
+def test_fuzz_trc(tmp_path):
+    """OpenSim's own marker file (TRC) with its GRF .mot and ExternalLoads XML, the TRC malformed."""
+    osim = ("data", "opensim_rajagopal")
+    grf, loads = shared_path(*osim, "grf_walk.mot").read_bytes(), shared_path(*osim, "grf_walk.xml").read_bytes()
+    cases = []
+    for case_id, text in trc_cases("walk.trc", shared_path(*osim, "motion_capture_walk.trc").read_text()):
+        d = _cases_dir(tmp_path, "trc", len(cases))
+        (d / "walk.trc").write_bytes(text.encode("utf-8", "surrogateescape"))
+        (d / "grf_walk.mot").write_bytes(grf)
+        (d / "grf_walk.xml").write_bytes(loads)
+        cases.append({"id": case_id, "cwd": str(d),
+                      "argv": ["moments", "walk.trc", "--grf", "grf_walk.mot", "--loads", "grf_walk.xml", "--mass",
+                               "72.6", "--height", "1.80", "--no-plots", "-o", "out"]})
+    assert len(cases) >= 40
+    results = _run(cases, tmp_path)
+    counts, bad = _judge(cases, results)
+    _report("TRC", cases, results, counts)
     assert not bad, f"{len(bad)} of {len(cases)} cases misbehaved:\n" + "\n".join(bad)
 
 

@@ -1,7 +1,11 @@
 """TRC and MOT/STO round trips (exact) and the OpenSim ↔ clinical mapping."""
 
-import numpy as np
+import re
 
+import numpy as np
+import pytest
+
+from gaitdyn.errors import FileFormatError
 from gaitdyn.mocap.opensim import (
     Table,
     clinical_from_opensim,
@@ -87,3 +91,28 @@ def test_inverse_dynamics_moment_columns():
     t = Table(["hip_flexion_r_moment", "knee_angle_r_moment", "pelvis_tx_force"], np.zeros(2),
               np.ones((2, 3)))
     assert list(moment_columns(t)) == ["hip_flexion_r_moment", "knee_angle_r_moment"]
+
+
+@pytest.mark.parametrize("edit, words", [
+    (lambda lines: lines[:5] + lines[5:-3], "NumFrames is 6 but the file has 3 data rows (truncated?)"),
+    (lambda lines: [lines[0], lines[1], lines[2].replace("100", "120", 1), *lines[3:]], "DataRate 120 Hz"),
+    (lambda lines: [lines[0], lines[1], lines[2].replace("\tm\t", "\t\t"), *lines[3:]], "line 3 has"),
+    (lambda lines: [*lines[:6], lines[6].replace("\t", "\tx", 1), *lines[7:]], "'x"),
+    (lambda lines: [*lines[:6], "1\t0.0\t1", *lines[7:]], "line 7 has 3 fields, expected 8"),
+])
+def test_trc_that_cannot_be_read_right_is_refused(tmp_path, edit, words):
+    """A truncated file, a rate the time column contradicts, a missing unit, a non-number, a short row."""
+    path = tmp_path / "walk.trc"
+    write_trc(path, {"A": np.ones((6, 3)), "B": np.zeros((6, 3))}, np.arange(6) / 100, rate=100.0)
+    path.write_text("\n".join(edit(path.read_text().splitlines())) + "\n")
+    with pytest.raises(FileFormatError, match=re.escape(words)):
+        read_trc(path)
+
+
+def test_trc_damaged_samples_are_missing(tmp_path):
+    path = tmp_path / "walk.trc"
+    xyz = np.ones((4, 3))
+    xyz[2, 1] = 1e300
+    write_trc(path, {"A": xyz}, np.arange(4) / 100, rate=100.0)
+    got = read_trc(path)[0]["A"]
+    assert np.isnan(got[2]).all() and np.array_equal(got[[0, 1, 3]], xyz[[0, 1, 3]])

@@ -47,7 +47,7 @@ from gaitdyn.errors import FileFormatError
 from gaitdyn.mocap.c3d_block import read_block
 from gaitdyn.mocap.c3d_check import check_c3d, check_parameters, check_plate_geometry
 from gaitdyn.mocap.forceplates import plate_wrenches
-from gaitdyn.mocap.labels import LENGTH_UNITS, unique_labels
+from gaitdyn.mocap.labels import LENGTH_UNITS, missing_if_damaged, unique_labels
 from gaitdyn.mocap.trial import Event, ForcePlate, Trial, centre_of_pressure
 from gaitdyn.processing.filters import resample_to_points
 
@@ -55,8 +55,6 @@ __all__ = ["read_c3d", "unique_labels", "LENGTH_UNITS"]
 
 #: N: no human load on a force plate reaches it (about 25 body weights); more is a calibration error.
 MAX_PLATE_FORCE = 20e3
-#: m: a marker farther from the lab origin is a damaged sample, read as missing.
-MAX_MARKER_DISTANCE = 1e4
 
 _SHORT_EVENTS = {"HS": "Foot Strike", "FS": "Foot Strike", "TO": "Foot Off", "FO": "Foot Off"}
 
@@ -145,13 +143,6 @@ def _check_plate(force, w, threshold, path) -> None:
         check_plate_geometry(w.corners, w.origin, w.index, str(path), plate_type=w.type)
 
 
-def _missing_if_damaged(xyz: np.ndarray) -> np.ndarray:
-    """Marker samples (m), shape (..., 3), with those not finite or beyond 10 km of the origin made NaN."""
-    with np.errstate(invalid="ignore"):
-        bad = ~(np.abs(xyz) <= MAX_MARKER_DISTANCE).all(axis=-1)
-    return np.where(bad[..., None], np.nan, xyz)
-
-
 def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
     """Read a C3D file into a :class:`~gaitdyn.mocap.trial.Trial` (lab axes, SI units).
 
@@ -232,7 +223,7 @@ def _points(path: Path, params, xyz: np.ndarray):
         output_units.update({str(s).strip(): u for s in (_param(params, "POINT", group, []) or [])})
     outputs = {lab: xyz[:, i].copy() for i, lab in enumerate(labels) if lab in output_units}
     with np.errstate(over="ignore"):  # a damaged sample (1e38 mm): missing
-        markers = {lab: _missing_if_damaged(xyz[:, i] * LENGTH_UNITS[unit]) for i, lab in enumerate(labels)
+        markers = {lab: missing_if_damaged(xyz[:, i] * LENGTH_UNITS[unit]) for i, lab in enumerate(labels)
                    if lab not in output_units}
     return markers, outputs, {k: v for k, v in output_units.items() if k in outputs}
 

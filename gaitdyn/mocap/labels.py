@@ -2,10 +2,27 @@
 
 from __future__ import annotations
 
-__all__ = ["LENGTH_UNITS", "unique_labels"]
+import numpy as np
+
+__all__ = ["LENGTH_UNITS", "MAX_MARKER_DISTANCE", "missing_if_damaged", "unique_labels"]
 
 #: Metres per unit of length strings found in C3D and TRC files.
 LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "dm": 0.1, "in": 0.0254, "inch": 0.0254, "ft": 0.3048}
+#: m: a marker farther from the lab origin is a damaged sample, read as missing.
+MAX_MARKER_DISTANCE = 1e4
+
+
+def missing_if_damaged(xyz: np.ndarray) -> np.ndarray:
+    """Marker samples (m), shape (..., 3), with those not finite or beyond 10 km of the origin made NaN.
+
+    Examples
+    --------
+    >>> missing_if_damaged(np.array([[0.1, 0.2, 0.3], [1e30, 0.0, 0.0]])).tolist()
+    [[0.1, 0.2, 0.3], [nan, nan, nan]]
+    """
+    with np.errstate(invalid="ignore", over="ignore"):
+        bad = ~(np.abs(xyz) <= MAX_MARKER_DISTANCE).all(axis=-1)
+    return np.where(bad[..., None], np.nan, xyz)
 
 
 def unique_labels(labels, *, prefix: str = "POINT") -> list[str]:

@@ -30,7 +30,7 @@ import numpy as np
 from gaitdyn.conventions import OPENSIM_TO_CLINICAL
 from gaitdyn.errors import FileFormatError, InputShapeError
 from gaitdyn.io import atomic_write
-from gaitdyn.mocap.labels import LENGTH_UNITS, unique_labels
+from gaitdyn.mocap.labels import LENGTH_UNITS, missing_if_damaged, unique_labels
 from gaitdyn.mocap.trial import ForcePlate
 
 __all__ = [
@@ -233,8 +233,66 @@ def write_sto(path, table: Table, *, in_degrees=None):
 write_mot = write_sto
 
 
+def _trc_header(path: Path, keys_line: str, values_line: str) -> dict:
+    """Lines 2 and 3 of a TRC file as ``{name: float or str}``, one value per name."""
+    keys, vals = keys_line.split(), values_line.split()  # OpenSim's own files pad with double tabs
+    if len(vals) != len(keys):
+        raise FileFormatError(f"{path}: line 3 has {len(vals)} value(s) for the {len(keys)} name(s) of line 2")
+    header = {}
+    for k, v in zip(keys, vals, strict=True):
+        try:
+            header[k] = float(v)
+        except ValueError:
+            header[k] = v
+    return header
+
+
+def _trc_rows(path: Path, lines: list[str], ncol: int) -> np.ndarray:
+    """The data lines (from line 6, blank ones skipped) as floats, shape (N, ncol); blank fields NaN."""
+    rows = []
+    for number, line in enumerate(lines, start=6):
+        if not line.strip():
+            continue
+        fields = line.split("\t")
+        if len(fields) == ncol + 1 and not fields[-1].strip():
+            fields.pop()  # a trailing tab
+        if len(fields) != ncol:
+            raise FileFormatError(f"{path}: line {number} has {len(fields)} fields, expected {ncol} "
+                                  f"(frame, time and X, Y, Z of each labelled marker)")
+        rows.append([f.strip() or "nan" for f in fields])
+    try:
+        return np.array(rows, dtype=float).reshape(len(rows), ncol)
+    except ValueError:
+        for number, row in enumerate(rows, start=1):
+            for text in row:
+                try:
+                    float(text)
+                except ValueError:
+                    raise FileFormatError(f"{path}: data row {number}: {text[:20]!r} is not a number") from None
+        raise
+
+
+def _trc_rate(path: Path, header: dict, time: np.ndarray) -> float:
+    """The frame rate (Hz): ``DataRate``, which must match the time column's step within 1 %."""
+    step = float(np.median(np.diff(time))) if len(time) > 1 else float("nan")
+    rate = header.get("DataRate")
+    if rate is None:
+        if not step > 0:
+            raise FileFormatError(f"{path}: no DataRate in the header and no time step to take it from")
+        return 1.0 / step
+    if not (isinstance(rate, float) and np.isfinite(rate) and rate > 0):
+        raise FileFormatError(f"{path}: DataRate must be a positive number of Hz, got {rate!r}")
+    if step > 0 and abs(rate * step - 1.0) > 0.01:
+        raise FileFormatError(f"{path}: DataRate {rate:g} Hz but the Time column steps {step:.6g} s "
+                              f"({1.0 / step:.6g} Hz)")
+    return rate
+
+
 def read_trc(path):
     """Read a TRC marker file.
+
+    Samples not finite or farther than 10 km from the origin (damaged) are read as missing (NaN), as
+    the C3D reader does.
 
     Returns
     -------
@@ -242,8 +300,17 @@ def read_trc(path):
         Metres (converted from the file's ``Units``), NaN where blank.
     time : ndarray, shape (N,)
     header : dict
-        ``DataRate``, ``CameraRate``, ``NumFrames``, ``NumMarkers``, ``Units``,
-        ``OrigDataRate``, ``OrigDataStartFrame``, ``OrigNumFrames`` (numbers as float).
+        ``DataRate`` (Hz, checked against the time column, or taken from it when absent),
+        ``CameraRate``, ``NumFrames``, ``NumMarkers``, ``Units``, ``OrigDataRate``,
+        ``OrigDataStartFrame``, ``OrigNumFrames`` as the file has them (numbers as float).
+
+    Raises
+    ------
+    FileFormatError
+        Not a TRC file, no or an unknown ``Units``, a ``DataRate`` that is not a positive number or
+        disagrees with the time column, ``NumFrames`` or ``NumMarkers`` other than the rows and labels
+        found (a truncated file), a data line with the wrong number of fields, a field that is not a
+        number.
 
     Examples
     --------
@@ -256,30 +323,22 @@ def read_trc(path):
         raise FileFormatError(f"{path}: cannot be read as text ({exc})") from exc
     if len(lines) < 5 or not lines[0].startswith("PathFileType"):
         raise FileFormatError(f"{path}: not a TRC file (first line must start with PathFileType)")
-    keys, vals = lines[1].split(), lines[2].split()  # OpenSim's own files pad with double tabs
-    header = {}
-    for k, v in zip(keys, vals, strict=False):
-        k, v = k.strip(), v.strip()
-        try:
-            header[k] = float(v)
-        except ValueError:
-            header[k] = v
+    header = _trc_header(path, lines[1], lines[2])
+    unit = header.get("Units")
+    if unit not in LENGTH_UNITS:
+        raise FileFormatError(f"{path}: Units must be one of {', '.join(LENGTH_UNITS)} (the marker coordinates' "
+                              f"unit), got {unit!r}")
     names = [n.strip() for n in lines[3].split("\t")[2:]]
     names = unique_labels([n for n in names if n], prefix="M")
-    body = "\n".join(ln for ln in lines[5:] if ln.strip())
-    data = np.genfromtxt(io.StringIO(body), delimiter="\t", dtype=float, ndmin=2)
-    if data.size == 0:
-        data = np.zeros((0, 2 + 3 * len(names)))
-    ncol = 2 + 3 * len(names)
-    if data.shape[1] < ncol:
-        data = np.column_stack([data, np.full((data.shape[0], ncol - data.shape[1]), np.nan)])
-    unit = str(header.get("Units", "m"))
-    if unit not in LENGTH_UNITS:
-        raise FileFormatError(f"{path}: unknown Units {unit!r}")
-    scale = LENGTH_UNITS[unit]
-    xyz = data[:, 2:ncol].reshape(data.shape[0], len(names), 3)
-    markers = {n: xyz[:, i] * scale if scale != 1.0 else xyz[:, i].copy()
-               for i, n in enumerate(names)}
+    data = _trc_rows(path, lines[5:], 2 + 3 * len(names))
+    for key, found, what in (("NumFrames", data.shape[0], "data rows (truncated?)"),
+                             ("NumMarkers", len(names), "marker labels")):
+        if key in header and header[key] != found:
+            said = f"{header[key]:g}" if isinstance(header[key], float) else repr(header[key])
+            raise FileFormatError(f"{path}: the header's {key} is {said} but the file has {found} {what}")
+    header["DataRate"] = _trc_rate(path, header, data[:, 1])
+    xyz = data[:, 2:].reshape(data.shape[0], len(names), 3) * LENGTH_UNITS[unit]
+    markers = {n: missing_if_damaged(xyz[:, i]) for i, n in enumerate(names)}
     return markers, data[:, 1].copy(), header
 
 

@@ -14,8 +14,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from gaitdyn.errors import FileFormatError
 from gaitdyn.mocap.c3d import read_c3d
 from gaitdyn.mocap.opensim import read_trc
@@ -33,8 +31,7 @@ def read_trc_trial(path, **_options) -> Trial:
     >>> trial = read_trc_trial("walk.trc")  # doctest: +SKIP
     """
     markers, time, header = read_trc(path)
-    rate = float(header.get("DataRate", 1.0 / np.median(np.diff(time)) if len(time) > 1 else 1))
-    return Trial(markers=markers, point_rate=rate, time=time, source=Path(path))
+    return Trial(markers=markers, point_rate=header["DataRate"], time=time, source=Path(path))
 
 
 #: Format name -> reader ``(path, *, cop_threshold) -> Trial``.

@@ -211,7 +211,7 @@ def read_trc_grf(trc, grf, *, loads=None, cutoff=None, cop_threshold: float = 20
     markers, time, header = read_trc(trc)
     if len(time) < 2:
         raise FileFormatError(f"{trc}: fewer than two frames")
-    rate = float(header.get("DataRate") or 1.0 / np.median(np.diff(time)))
+    rate = header["DataRate"]
     plates = []
     for g in ground_forces(grf, loads=loads):
         f, m, cop, free, threshold = _sampled(g, time, cutoff, cop_threshold)
