@@ -1,9 +1,9 @@
-"""Synthetic data sets: a physically consistent walking trial generated from a ``body7`` model.
+"""Synthetic data sets: a walking trial recorded in a virtual gait lab from an optimal-control gait.
 
 Modules, by job: :mod:`~gaitdyn.datasets.synthetic` (:func:`generate_trial`, the
-:class:`SyntheticTrial`), :mod:`~gaitdyn.datasets.gait` (the prescribed pelvis, feet and leg
-kinematics), :mod:`~gaitdyn.datasets.ground` (ground reactions and the pelvis fit),
-:mod:`~gaitdyn.datasets.lab` (lab axes, plates, markers), :mod:`~gaitdyn.datasets.files`
+:class:`SyntheticTrial`), :mod:`~gaitdyn.datasets.walking` (the tracking gait of
+:mod:`gaitdyn.optimal` it records, shipped solved for the built-in subject, and the feet's
+contacts), :mod:`~gaitdyn.datasets.lab` (lab axes, plates, markers), :mod:`~gaitdyn.datasets.files`
 (:func:`write_trial`) and :mod:`~gaitdyn.datasets.truth` (recovery against the truth).
 
 >>> from gaitdyn.datasets import generate_trial

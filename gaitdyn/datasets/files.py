@@ -6,9 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from gaitdyn.datasets.gait import SIDES
 from gaitdyn.datasets.lab import isb_to_lab
-from gaitdyn.datasets.synthetic import SyntheticTrial
+from gaitdyn.datasets.synthetic import SIDES, SyntheticTrial
 from gaitdyn.io import output_dir
 from gaitdyn.mocap.c3d_write import write_c3d
 

@@ -1,13 +1,12 @@
 """The synthetic lab: its Z-up axes, the walkway of force plates and the marker set on ``body7``.
 
-Steps 6 and 7 of :mod:`gaitdyn.datasets.synthetic`.
+Steps 5 and 6 of :mod:`gaitdyn.datasets.synthetic`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from gaitdyn.datasets.gait import TOE_OFF
 from gaitdyn.mocap.c3d_write import PLATE_CHANNELS
 
 #: Plate size (m, along X and across) and transducer depth below the surface (m).
@@ -74,20 +73,40 @@ def marker_table(segs, half):
     return table
 
 
-def walkway_plates(gait, strikes, grf, cop, zfoot, n, h):
-    """Plate geometry and analog channels (force ON the plate, moment about the transducer)."""
+def walkway_plates(stances, grf, cop, t, step):
+    """Plate geometry and analog channels (force ON the plate, moment about the transducer).
+
+    Parameters
+    ----------
+    stances : list of Stance
+        The complete stances to put a plate under (:func:`gaitdyn.datasets.walking.foot_contacts`).
+    grf, cop : dict of str to ndarray, shape (N, 3)
+        Each foot's ground reaction (N, ISB, on the subject; 0 when unloaded) and centre of pressure
+        (m, ISB, NaN when unloaded) at the times ``t`` (s).
+    step : float
+        Step length, m: a plate is at most 1 cm shorter, so that it never carries the other foot.
+
+    Returns
+    -------
+    plates : list of dict
+        ``corners`` (4, 3) lab m, ``origin`` (3,) plate axes m, ``centre`` (3,) lab m, ``side``,
+        ``strike_time`` and ``off_time`` s, ``channels`` label -> analog values, ``length``, ``width``.
+    analogs : dict of str to ndarray
+        Every plate's channels (N, N·mm).
+    """
     r_pl = np.diag([1.0, -1.0, -1.0])  # plate axes in the lab: x = X, y = -Y, z = down
     plates, analogs = [], {}
-    t = np.arange(n) * h
-    length = min(PLATE_LENGTH, gait.step - 0.01)
-    for j, (ths, s, k) in enumerate(strikes):
-        xh = float(gait.heel_place(s, k)[0])
-        centre = isb_to_lab([xh + gait.lf / 2, 0.0, zfoot[s]])
+    length = min(PLATE_LENGTH, step - 0.01)
+    for j, c in enumerate(stances):
+        s = c.side
+        on = np.zeros(len(t), bool)
+        on[c.first:c.last + 1] = True
+        x = cop[s][on, 0]
+        centre = isb_to_lab([0.5 * (x.min() + x.max()), 0.0, cop[s][c.first, 2]])
         a2, b2 = length / 2, PLATE_WIDTH / 2
         corners = centre + np.array([[a2, -b2, 0], [-a2, -b2, 0], [-a2, b2, 0], [a2, b2, 0]])
         origin = np.array([0.0, 0.0, -PLATE_DEPTH])  # transducer -> surface centre, plate axes
         transducer = centre - r_pl @ origin
-        on = (t >= ths - 1e-9) & (t <= ths + TOE_OFF * gait.period + 1e-9)
         g_lab = isb_to_lab(np.where(on[:, None], grf[s], 0.0))
         c_lab = isb_to_lab(np.where(on[:, None], np.nan_to_num(cop[s]), 0.0))
         f_on = -g_lab
@@ -99,7 +118,6 @@ def walkway_plates(gait, strikes, grf, cop, zfoot, n, h):
             vals = (f_pl if i < 3 else m_pl)[:, i % 3]
             chans[f"{lab}{j + 1}"] = vals
         analogs.update(chans)
-        plates.append(dict(corners=corners, origin=origin, centre=centre, side=s,
-                           strike_time=float(ths), channels=chans, length=length,
-                           width=PLATE_WIDTH))
+        plates.append(dict(corners=corners, origin=origin, centre=centre, side=s, strike_time=c.strike,
+                           off_time=c.off, channels=chans, length=length, width=PLATE_WIDTH))
     return plates, analogs

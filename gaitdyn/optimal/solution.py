@@ -17,13 +17,16 @@ applied alone, has the same moment as its contact points' forces.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 from scipy.interpolate import CubicHermiteSpline
 
-from gaitdyn.errors import InputShapeError
+from gaitdyn.errors import FileFormatError, InputShapeError
+from gaitdyn.io import atomic_write
 from gaitdyn.optimal.casadi_dynamics import to_pinocchio
 from gaitdyn.trajectory import Trajectory
 
@@ -124,6 +127,57 @@ class WalkingSolution:
     nodes: Samples
     stats: dict
     problem: object = field(repr=False)
+
+    @classmethod
+    def from_nodes(cls, kind: str, urdf: str, problem, speed: float, s, sd, sdd, duration: float,
+                   stats: dict) -> WalkingSolution:
+        """The solution whose half stride has the node states ``s, sd, sdd`` (n_nodes, ns) over ``duration`` s.
+
+        Torques, contact forces and contact points are evaluated from the states by ``problem``'s node
+        function (:class:`~gaitdyn.optimal.collocation.HalfStride`), as the solver saw them.
+        """
+        s, sd, sdd = (np.asarray(x, float) for x in (s, sd, sdd))
+        _, tau, forces, points = problem.evaluate(s, sd, sdd)
+        npts = len(problem.frames)
+        nodes = Samples(np.linspace(0.0, float(duration), problem.n_nodes), s, sd, sdd, tau,
+                        forces.reshape(-1, npts, 2), points.reshape(-1, npts, 2), problem.frames)
+        return cls(kind, urdf, float(speed), nodes, dict(stats), problem)
+
+    def save(self, path) -> None:
+        """Write the solution's node states and what rebuilds it (``.npz``; :meth:`load` reads it back).
+
+        Examples
+        --------
+        >>> sol.save("walk.npz")                                   # doctest: +SKIP
+        >>> WalkingSolution.load("walk.npz").stride_time == sol.stride_time  # doctest: +SKIP
+        True
+        """
+        n = self.nodes
+        meta = {"kind": self.kind, "speed": self.speed, "duration": self.duration, "n_nodes": len(n.time),
+                "stats": self.stats}
+        with atomic_write(Path(path), "wb") as fh:
+            np.savez_compressed(fh, s=n.s, sd=n.sd, sdd=n.sdd, urdf=np.array(self.urdf),
+                                meta=np.array(json.dumps(meta)))
+
+    @classmethod
+    def load(cls, path) -> WalkingSolution:
+        """A solution written by :meth:`save` (its problem rebuilt from the stored URDF).
+
+        Raises
+        ------
+        FileFormatError
+            Not such a file.
+        """
+        from gaitdyn.models import load
+        from gaitdyn.optimal.collocation import HalfStride
+
+        try:
+            with np.load(Path(path), allow_pickle=False) as z:
+                s, sd, sdd, urdf, meta = z["s"], z["sd"], z["sdd"], str(z["urdf"]), json.loads(str(z["meta"]))
+        except (OSError, ValueError, KeyError) as exc:
+            raise FileFormatError(f"{path}: not a saved walking solution ({exc})") from exc
+        problem = HalfStride(load(urdf).model, n_nodes=int(meta["n_nodes"]))
+        return cls.from_nodes(meta["kind"], urdf, problem, meta["speed"], s, sd, sdd, meta["duration"], meta["stats"])
 
     @property
     def duration(self) -> float:

@@ -45,7 +45,7 @@ from gaitdyn.mocap.kinematics import joint_angles, segment_angles, segment_lengt
 from gaitdyn.mocap.markersets import landmarks
 from gaitdyn.mocap.winter import read_winter_table
 from gaitdyn.optimal.collocation import Collocation, HalfStride
-from gaitdyn.optimal.solution import Samples, WalkingSolution
+from gaitdyn.optimal.solution import WalkingSolution
 from gaitdyn.processing.filters import butter
 
 #: Winter (2009) Table A.1 events, 1-based frames: right heel strike, right toe-off, next heel strike.
@@ -193,14 +193,8 @@ def reference_guess(problem: HalfStride, reference: GaitReference, speed: float,
 
 def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolution:
     """A :class:`WalkingSolution` from a solved :class:`Collocation`'s values and stats."""
-    problem = col.problem
     S, SD, SDD = (np.asarray(values[k]).T for k in ("S", "SD", "SDD"))
-    T = float(values["T"])
-    _, tau, forces, points = problem.evaluate(S, SD, SDD)
-    npts = len(problem.frames)
-    nodes = Samples(np.linspace(0.0, T, problem.n_nodes), S, SD, SDD, tau,
-                    forces.reshape(-1, npts, 2), points.reshape(-1, npts, 2), problem.frames)
-    return WalkingSolution(kind, urdf, col.speed, nodes, stats, problem)
+    return WalkingSolution.from_nodes(kind, urdf, col.problem, col.speed, S, SD, SDD, float(values["T"]), stats)
 
 
 def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.PathLike | None = None,
