@@ -23,13 +23,12 @@ import pytest
 
 from gaitdyn.cli import main
 from gaitdyn.datasets import generate_trial, write_trial
-from gaitdyn.datasets.gait import TOE_OFF
 from gaitdyn.io import OUTPUT_MARK
 
 ROOT = Path(__file__).resolve().parents[1]
-#: (height m, mass kg, speed m/s, cadence steps/min, noise seed) of the two distinct trials; "tall" is
-#: the session's shared synthetic trial (generate_trial's defaults), "short" is generated here.
-SUBJECTS = {"tall": (1.80, 72.6, 1.20, 100.0, 0), "short": (1.70, 65.0, 1.10, 96.0, 1)}
+#: (height m, mass kg, speed m/s, noise seed) of the two distinct trials; "tall" is the session's shared
+#: synthetic trial (generate_trial's defaults), "short" is generated here (its own gait solved).
+SUBJECTS = {"tall": (1.80, 72.6, 1.30, 0), "short": (1.70, 65.0, 1.10, 1)}
 COPIES = {"tall": ("p01", "p02", "p03"), "short": ("p04", "p05")}  # subject ids the copies go under
 CONDITIONS = ("slow", "fast")
 RESULT_FILES = {"moments.csv", "cycles.csv", "cycle_list.csv", "moments.sto", "ik.mot", "grf.mot", "model.urdf",
@@ -41,8 +40,8 @@ def lab(tmp_path_factory, synthetic_trial, synthetic_files):
     """Distinct trials, their ``gaitdyn moments`` references, and a manifest of 10 copies."""
     root = tmp_path_factory.mktemp("batch")
     (root / "ref").mkdir()
-    h, m, speed, cadence, seed = SUBJECTS["short"]
-    short = generate_trial(h, m, speed=speed, cadence=cadence, seed=seed)
+    h, m, speed, seed = SUBJECTS["short"]
+    short = generate_trial(h, m, speed=speed, seed=seed)
     truth = {"tall": synthetic_trial, "short": short}
     distinct = {"tall": synthetic_files["c3d"], "short": write_trial(short, root / "short")["c3d"]}
     for name in SUBJECTS:
@@ -100,12 +99,13 @@ def test_embedded_cluster_matches_moments_and_tables(lab, capsys):
         summary = {r["trial"]: r for r in csv.DictReader(fh)}
     assert set(summary) == set(lab["origin"])
     for trial, name in lab["origin"].items():
-        h, m, speed, cadence, _ = SUBJECTS[name]
+        _, _, speed, _ = SUBJECTS[name]
+        gait = lab["truth"][name].params  # the gait lab's own cadence and stance (its events at 20 N)
         row = summary[trial]
         assert float(row["speed_m_s"]) == pytest.approx(speed, rel=0.01)
-        assert float(row["cadence_steps_min"]) == pytest.approx(cadence, rel=0.03)  # events at 20 N on filtered plates
+        assert float(row["cadence_steps_min"]) == pytest.approx(gait["cadence"], rel=0.03)  # filtered plates
         for k in "rl":
-            assert float(row[f"stance_pct_{k}"]) == pytest.approx(100 * TOE_OFF, abs=3.0)
+            assert float(row[f"stance_pct_{k}"]) == pytest.approx(100 * gait["stance_fraction"], abs=3.0)
     with open(out / "group.csv") as fh:
         group = [r for r in csv.DictReader(fh) if r["variable"] == "knee_extension_moment_Nm_per_kg"
                  and r["side"] == "r" and r["condition"] == "fast"]

@@ -72,8 +72,15 @@ def test_demo_writes_one_gaitdyn_folder_and_keeps_user_folders(tmp_path, capsys)
         assert (out / rel).is_file(), rel
     settings = json.loads((out / "moments" / "settings.json").read_text())
     assert settings["input"] == str((out / "trial" / "synthetic_walk.c3d").resolve())
-    errors = [float(x.split()[-1]) for x in text.split("RMS error (% of peak): ")[1].splitlines()[0].split(", ")]
-    assert len(errors) == 6 and max(errors) <= 3.0  # as test_datasets_recovery: the default filter's 3 %
+    printed = dict(x.split() for x in text.split("RMS error (% of peak): ")[1].splitlines()[0].split(", "))
+    # what the demo prints is the recovery of its own files (how good that is: test_datasets_recovery)
+    from gaitdyn.datasets import read_truth, recovery_errors
+    from gaitdyn.moments.pipeline import compute_moments
+
+    trial = out / "trial"
+    again = recovery_errors(compute_moments(trial / "synthetic_walk.c3d"), read_truth(trial / "truth.csv"))
+    assert set(printed) == set(again) and len(again) == 6
+    assert all(abs(float(printed[k]) - again[k]) <= 0.05 for k in again)
     assert np.isfinite(np.loadtxt(out / "moments" / "moments.csv", delimiter=",", skiprows=1)).any()
 
 

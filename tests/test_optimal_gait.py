@@ -91,12 +91,26 @@ def test_tracking_gait_figures_within_the_normative_ranges(figures):
     assert 0.1 <= figures["braking_bw"] <= 0.3 and 0.1 <= figures["propulsion_bw"] <= 0.3
 
 
-@pytest.mark.xfail(strict=True, reason="not met yet: knee RMS 6.6 deg, ankle r 0.89, stance 55 %, hip extensor "
-                   "1.5 N m/kg")
 def test_tracking_gait_meets_the_remaining_figures(figures):
+    """Stance, knee tracking, ankle shape and the hip extensor peak (issue 14's figures)."""
+    print(f"\nstance {figures['stance_percent']:.1f} %, knee RMS {figures['rms_deg']['knee']:.1f} deg, ankle r "
+          f"{figures['r']['ankle']:.3f}, hip extensor {figures['moment_peaks']['hip_extensor']:.2f} N m/kg")
     assert figures["rms_deg"]["knee"] <= 5.0 and figures["r"]["ankle"] >= 0.9
     assert 58 <= figures["stance_percent"] <= 64
     assert figures["moment_peaks"]["hip_extensor"] <= 1.2
+
+
+def test_the_shipped_builtin_solution_is_what_the_code_solves(tracking):
+    """gaitdyn/datasets/data holds the built-in subject's gait solved: solving again gives it back."""
+    from gaitdyn.datasets.walking import BUILTIN, BUILTIN_KEY
+    from gaitdyn.optimal.solution import WalkingSolution
+
+    assert BUILTIN_KEY == (1.80, 72.6, "male", 1.3)  # the subject and speed of the ``tracking`` fixture
+    shipped = WalkingSolution.load(BUILTIN)
+    assert shipped.urdf == tracking.urdf
+    assert shipped.stride_time == pytest.approx(tracking.stride_time, abs=1e-6)
+    assert np.abs(shipped.nodes.s - tracking.nodes.s).max() < 1e-6
+    assert np.abs(shipped.nodes.tau - tracking.nodes.tau).max() < 1e-3  # N m
 
 
 def test_simulate_refuses_a_csv_reference_without_timing(tmp_path, capsys):

@@ -51,7 +51,7 @@ from gaitdyn.anthropometry.scaling import segment_parameters
 from gaitdyn.conventions import GRAVITY
 from gaitdyn.datasets.lab import marker_table, walkway_plates
 from gaitdyn.datasets.walking import LOADED_N, foot_contacts, walking_solution
-from gaitdyn.errors import InputShapeError
+from gaitdyn.errors import InputShapeError, ModelError
 from gaitdyn.models.loading import load
 from gaitdyn.trajectory import Trajectory
 
@@ -202,12 +202,15 @@ def generate_trial(height: float = 1.80, mass: float = 72.6, sex: str = "male", 
     FileFormatError
         A subject or speed other than the built-in one, and Winter's Table A.1 (which the gait
         tracks) cannot be found (:func:`~gaitdyn.datasets.walking.walking_solution`).
+    ModelError
+        The solved gait is not walking (a stance outside 50-70 % of the cycle), or too short a trial
+        to have a complete stance.
 
     Examples
     --------
     >>> tr = generate_trial(n_cycles=1, noise_mm=0.0)
     >>> tr.q.shape[1], len(tr.joint_names), round(tr.params["step_length"], 3)
-    (10, 6, 0.708)
+    (10, 6, 0.685)
     """
     _check_inputs(height, mass, speed, n_cycles, rate, analog_ratio, noise_mm)
     sol = walking_solution(float(height), float(mass), str(sex), float(speed))
@@ -242,6 +245,9 @@ def generate_trial(height: float = 1.80, mass: float = 72.6, sex: str = "male", 
     iq = [model.joints[model.getJointId(nm)].idx_q for nm in joint_names]
     iv = [model.joints[model.getJointId(nm)].idx_v for nm in joint_names]
     stance = np.mean([c.off - c.strike for c in complete]) / period if complete else float("nan")
+    if not 0.5 <= stance <= 0.7:
+        raise ModelError(f"the solved gait of a {height} m, {mass} kg {sex} at {speed} m/s is not walking: stance "
+                         f"{100 * stance:.0f} % of the cycle")
     info = dict(height=height, mass=mass, sex=sex, speed=speed, cadence=120.0 / period, n_cycles=int(n_cycles),
                 rate=int(rate), analog_ratio=int(analog_ratio), noise_mm=noise_mm, seed=seed, period=period,
                 step_length=sol.stride_length / 2, stance_fraction=float(stance), lead=LEAD,

@@ -172,6 +172,16 @@ class Collocation:
         w[[0, -1]] *= 0.5
         return ca.sum1(values) @ ca.DM(w)
 
+    def vertical_force(self, side: str):
+        """The vertical ground reaction of one foot at every node (1, N), N: the sum over its contact points."""
+        rows = [2 * i + 1 for i, f in enumerate(self.problem.frames) if f.endswith(f"_{side}")]
+        return ca.sum1(self.forces[rows, :])
+
+    def torque_rate(self):
+        """Mean squared rate of the joint torques, in units of (m g * 1 m / 0.1 s)^2 (a regulariser)."""
+        rate = (self.tau[:, 1:] - self.tau[:, :-1]) / self.h / (self.problem.weight / 0.1)
+        return ca.sum1(ca.sum2(rate**2)) / (self.problem.n_nodes - 1)
+
     def force_rate(self):
         """Mean squared rate of the contact forces, in units of (20 body weights per second)^2.
 

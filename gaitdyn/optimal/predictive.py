@@ -19,7 +19,6 @@ True
 
 from __future__ import annotations
 
-import casadi as ca
 import numpy as np
 
 from gaitdyn.optimal.collocation import Collocation, HalfStride
@@ -78,9 +77,7 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 40, torque_rate: fl
     col = Collocation(problem, speed, (0.3, 0.8))
     bw = problem.weight
     effort = col.time_mean((col.tau / bw) ** 2)
-    rate = (col.tau[:, 1:] - col.tau[:, :-1]) / col.h / (bw / 0.1)
-    objective = effort + torque_rate * ca.sum1(ca.sum2(rate**2)) / (problem.n_nodes - 1) \
-        + smoothness * col.force_rate() + col.slipping()
+    objective = effort + torque_rate * col.torque_rate() + smoothness * col.force_rate() + col.slipping()
     s, sd, sdd, duration = generic_guess(problem, speed)
     col.set_guess(s, sd, sdd, float(np.clip(duration, 0.31, 0.79)))
     values, stats = col.solve(objective, verbose=verbose)

@@ -191,6 +191,28 @@ def reference_guess(problem: HalfStride, reference: GaitReference, speed: float,
     return s, sd, sdd, duration
 
 
+def solution_guess(problem: HalfStride, solution: WalkingSolution, speed: float, duration: float):
+    """Initial guess from another solution's nodes (a warm start): ``(s, sd, sdd, duration)``.
+
+    Its angles are kept; the pelvis advances ``speed * duration`` as that solution's did, scaled,
+    and sits at the height that puts each node's lowest contact point on the ground
+    (:func:`pelvis_height`) on this problem's model.
+    """
+    if solution.nodes.s.shape != (problem.n_nodes, problem.ns):
+        raise ModelError(f"a warm start needs {problem.n_nodes} nodes of {problem.ns} coordinates, the solution "
+                         f"has {solution.nodes.s.shape}")
+    n = solution.nodes
+    k = solution.duration / duration  # time scale: rates x k, accelerations x k^2
+    s, sd, sdd = n.s.copy(), n.sd * k, n.sdd * k**2
+    advance = speed * duration / s[-1, 0]
+    s[:, 0] *= advance
+    sd[:, 0] *= advance
+    sdd[:, 0] *= advance
+    y = pelvis_height(problem, s)
+    s[:, 1], sd[:, 1], sdd[:, 1] = y, n.sd[:, 1] * k * (y.mean() / n.s[:, 1].mean()), n.sdd[:, 1] * k**2
+    return s, sd, sdd, duration
+
+
 def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolution:
     """A :class:`WalkingSolution` from a solved :class:`Collocation`'s values and stats."""
     S, SD, SDD = (np.asarray(values[k]).T for k in ("S", "SD", "SDD"))
@@ -199,6 +221,7 @@ def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolutio
 
 def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.PathLike | None = None,
                    stride_time: float | None = None, n_nodes: int = 40, effort: float = 15.0, smoothness: float = 0.3,
+                   support: float = 5.0, torque_rate: float = 5.0, warm_start: WalkingSolution | None = None,
                    problem: HalfStride | None = None, verbose: bool = False) -> WalkingSolution:
     """Solve the tracking gait of a ``body7`` subject (see the module docstring).
 
@@ -238,6 +261,7 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
         raise ModelError(f"stride time must be 0.6-2.0 s, got {stride_time!r}")
     guess = reference_guess(problem, reference, speed, None if stride_time is None else stride_time / 2.0)
     half = guess[3]
+    start = guess if warm_start is None else solution_guess(problem, warm_start, speed, half)
     if not 0.3 <= half <= 1.0:
         raise ModelError(f"the reference's stride at {speed} m/s lasts {2 * half:.2f} s: outside 0.6-2.0 s")
     col = Collocation(problem, speed, (0.8 * half, 1.2 * half))
@@ -261,10 +285,29 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
     # the pelvis height that the reference angles imply with a foot on the ground: without it the
     # angles alone are tracked as well by hopping
     height = col.time_mean(((col.S[1, :] - ca.DM(guess[0][:, 1]).T) / 0.02) ** 2)
-    col.set_guess(*guess)
+    col.set_guess(*start)
     objective = track + height + effort * work + smoothness * col.force_rate() + col.slipping()
+    if support:
+        objective += support * double_support(col, reference.stance - 0.5)
+    if torque_rate:
+        objective += torque_rate * col.torque_rate()
     values, stats = col.solve(objective, verbose=verbose)
     return make_solution("tracking", urdf, col, values, stats)
+
+
+def double_support(col: Collocation, trailing_off: float, load: float = 0.3):
+    """Mean squared shortfall of the trailing (left) foot's load below a ramp over the double support.
+
+    From the half stride's start (the right strike) to ``trailing_off`` (the reference's
+    contralateral toe-off, in strides), the left foot should still carry at least
+    ``load * (1 - phase / trailing_off)`` body weights; the shortfall is counted in units of 0.1 BW.
+    The reference's own timing, not a force pattern from elsewhere.
+    """
+    n = col.problem.n_nodes
+    phase = np.linspace(0.0, 0.5, n)
+    floor = ca.DM(np.clip(load * (1.0 - phase / trailing_off), 0.0, None)).T * col.problem.weight
+    short = ca.fmax(0.0, floor - col.vertical_force("l")) / (0.1 * col.problem.weight)
+    return col.time_mean(short**2)
 
 
 def default_winter_path() -> Path:
