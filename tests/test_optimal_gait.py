@@ -46,9 +46,9 @@ def test_rnea_reproduces_the_solution_torques_at_the_nodes(tracking):
     assert err["root_max_abs"] < 1e-6  # no residual force or moment on the pelvis
 
 
-@pytest.mark.xfail(strict=True, reason="trapezoidal collocation at 40 nodes (h = 14 ms) does not resolve the "
-                   "stiff contact mode of the light foot (period ~20 ms): the simulation leaves the solution at the "
-                   "ankle of the foot leaving the ground, 158 deg after 0.2 s")
+@pytest.mark.xfail(strict=True, reason="trapezoidal collocation at 40 nodes (h = 13 ms) does not resolve the "
+                   "stiff contact mode of the light foot (period ~20 ms): measured 35 deg off the solution after 0.2 s "
+                   "(158 deg before the double-support and torque-rate terms)")
 def test_aba_forward_simulation_follows_the_solution_for_0_2_s(tracking):
     sim = forward_simulation(tracking, 0.2)
     print(f"ABA driven by the solution's torques: max angle error {sim['max_angle_error_deg']:.2f} deg over 0.2 s")
