@@ -1,7 +1,8 @@
 """``gaitdyn demo``: the main job end to end on data gaitdyn makes itself.
 
 1. a subject model (de Leva, 1.80 m, 72.6 kg, male) as URDF;
-2. a synthetic walking trial of that subject (C3D with force plates, and its true moments);
+2. a synthetic walking trial of that subject (its optimal-control gait recorded as a C3D with force
+   plates, and its true moments; see :mod:`gaitdyn.datasets.synthetic`);
 3. ``gaitdyn moments`` on the C3D: moments, cycles, OpenSim files, plots, the 3-D replay;
 4. the compass gait's periodic orbit (Goswami's walker on a 3 deg slope) and its replay;
 5. a summary of where each output is.
