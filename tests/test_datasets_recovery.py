@@ -29,3 +29,27 @@ def test_default_filtering_recovers_the_truth_to_3_percent(written):
     errors = recovery_errors(gd.compute_moments(written["c3d"]), read_truth(written["truth"]))
     print("6 Hz recovery, RMS % of peak:", {k: round(v, 2) for k, v in errors.items()})
     assert max(errors.values()) <= 3.0
+
+
+def test_left_and_right_sd_bands_agree_and_on_plate_cycles_are_on_plates(synthetic_trial, written):
+    """Issue 15: the demo trial's left and right SD bands within a factor of 2, and every cycle called
+    "on a plate" has its stance (strike to foot off) on one of the trial's plates, by the gait lab's truth."""
+    import numpy as np
+
+    from gaitdyn.moments.outputs import cycle_curves
+
+    result = gd.compute_moments(written["c3d"])
+    sd = {}
+    for name, sides in cycle_curves(result).items():
+        if name.endswith(("_deg", "_moment_Nm_per_kg")):
+            for side, rows in sides.items():
+                sd.setdefault(name.replace(f"_{side.code}_", "_"), {})[side.code] = np.std(rows, axis=0, ddof=1).mean()
+    ratios = {k: max(v.values()) / min(v.values()) for k, v in sd.items()}
+    print("left/right SD ratios:", {k: round(v, 2) for k, v in ratios.items()})
+    assert len(ratios) == 6 and max(ratios.values()) <= 2.0
+    plates = [(p["side"], p["strike_time"], p["off_time"]) for p in synthetic_trial.plates]
+    called = [c for c in result.cycles if c.on_plate]
+    assert len(called) >= 4
+    for c in called:
+        assert any(s == c.side.code and abs(c.start - t0) < 0.03 and abs(c.foot_off - t1) < 0.03
+                   for s, t0, t1 in plates), c

@@ -19,8 +19,9 @@ Steps (each a library call of :mod:`gaitdyn.mocap` or :mod:`gaitdyn.dynamics`):
    foot, from the measured ankle to the model's (the lever arm about the ankle is the measured
    one even where the rigid model's ankle sits a few mm away from the marker's);
 7. inverse dynamics (Pinocchio RNEA) -> joint moments, reactions, segment accelerations;
-8. gait events (plates, and Zeni's marker method where a foot is off the plates), cycles
-   normalised to 0-100 %; kinetics only over cycles whose stance lies on a plate.
+8. gait events (plates; the file's own events where a foot is off the plates; Zeni's marker method
+   where neither says), cycles normalised to 0-100 %; kinetics only over cycles whose stance lies
+   on a plate.
 
 The choices are one :class:`~gaitdyn.moments.options.MomentsOptions`; the result is a
 :class:`~gaitdyn.moments.result.MomentsResult`. Sign conventions of the outputs
@@ -114,15 +115,21 @@ def _mass_from_plates(loads: dict[str, FootLoads], time, events) -> float | None
 
 
 def _events(trial: Trial, lm: dict, sides) -> tuple[list[Event], list[str]]:
-    """Plate events, plus Zeni's marker events where no plate event is near (0.15 s)."""
+    """Plate events; then the file's own foot strikes and offs where no plate event is near (0.15 s); then
+    Zeni's marker events where neither is (a lab's labelled events are its own, usually checked by hand)."""
     notes = []
     plate = plate_events(trial) if trial.forceplates else []
+    kinds = {(label, side.value) for label in ("Foot Strike", "Foot Off") for side in sides}
+    own = unmatched([e for e in trial.events if (e.label, e.context) in kinds], plate, window=0.15)
+    known = plate + own
     pelvis = _mid_hip(lm) if len(sides) == 2 else lm[sides[0]]["hip"]
-    out = list(plate)
+    out = list(known)
     for side in sides:
-        out += unmatched(zeni_events(trial.time, lm[side]["heel"], lm[side]["toe"], pelvis, side=side.value), plate,
+        out += unmatched(zeni_events(trial.time, lm[side]["heel"], lm[side]["toe"], pelvis, side=side.value), known,
                          window=0.15)
-    if not plate:
+    if own:
+        notes.append(f"{len(own)} gait event(s) from the file where no plate says")
+    if not known:
         notes.append("no plate events: gait events from marker kinematics (Zeni et al. 2008)")
     return sorted(out, key=lambda e: e.time), notes
 
