@@ -140,3 +140,21 @@ def test_simulate_writes_the_solution(tmp_path, capsys, reference):
     assert summary["solver"]["status"] == "Solve_Succeeded"
     header = (out / "grf.csv").read_text().splitlines()[0].split(",")
     assert header == ["time_s", "Fx_r_N", "Fy_r_N", "cop_x_r_m", "Fx_l_N", "Fy_l_N", "cop_x_l_m"]
+
+
+def test_tracking_gait_against_an_independent_normative_set(figures):
+    """The tracked stride is Winter's; the shipped Schwartz (2008) bands are another population's. The knee
+    lies within their 2 SD over the whole cycle with the same shape; the hip has the same shape, lower by
+    the pelvic tilt their Plug-in-Gait hip angle includes (gaitdyn.viz.normative)."""
+    from gaitdyn.viz.normative import shipped
+    from gaitdyn.viz.plots import read_normative
+
+    out = {}
+    for joint, key in (("hip", "hip flexion"), ("knee", "knee flexion"), ("ankle", "ankle dorsiflexion")):
+        pct, mean, sd = read_normative(shipped()[key][0])
+        mine = np.interp(pct, figures["percent"], figures["angles_deg"][joint])
+        out[joint] = (np.corrcoef(mine, mean)[0, 1], np.mean(mine - mean), np.abs(mine - mean) <= 2 * sd)
+    print("\nvs Schwartz (2008): " + ", ".join(f"{j} r {r:.3f} offset {o:+.1f} deg, {100 * w.mean():.0f} % within 2 SD"
+                                            for j, (r, o, w) in out.items()))
+    assert out["knee"][0] >= 0.9 and out["knee"][2].all()
+    assert out["hip"][0] >= 0.9 and -15.0 <= out["hip"][1] <= -5.0
