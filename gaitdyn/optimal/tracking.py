@@ -198,10 +198,10 @@ def solution_guess(problem: HalfStride, solution: WalkingSolution, speed: float,
     and sits at the height that puts each node's lowest contact point on the ground
     (:func:`pelvis_height`) on this problem's model.
     """
-    if solution.nodes.s.shape != (problem.n_nodes, problem.ns):
-        raise ModelError(f"a warm start needs {problem.n_nodes} nodes of {problem.ns} coordinates, the solution "
-                         f"has {solution.nodes.s.shape}")
-    n = solution.nodes
+    if solution.nodes.s.shape[1] != problem.ns:
+        raise ModelError(f"a warm start needs {problem.ns} coordinates, the solution has {solution.nodes.s.shape[1]}")
+    n = solution.resample(1, (problem.n_nodes - 1) / solution.duration)  # its half stride on this problem's nodes
+    n = type(n)(*(x[:problem.n_nodes] if isinstance(x, np.ndarray) else x for x in vars(n).values()))
     k = solution.duration / duration  # time scale: rates x k, accelerations x k^2
     s, sd, sdd = n.s.copy(), n.sd * k, n.sdd * k**2
     advance = speed * duration / s[-1, 0]
