@@ -14,6 +14,7 @@ import sys
 import time
 
 from gaitdyn.anthropometry import segment_parameters
+from gaitdyn.errors import ConvergenceError
 from gaitdyn.models import body7, load
 from gaitdyn.optimal.collocation import HalfStride
 from gaitdyn.optimal.figures import gait_figures
@@ -46,7 +47,11 @@ def main() -> None:
         return
     for speed in (1.0, 1.3, 1.6):
         c0 = time.process_time()
-        sol = solve_predictive(params, speed, problem=problem)
+        try:
+            sol = solve_predictive(params, speed, problem=problem)
+        except ConvergenceError as exc:
+            print(f"predictive {speed} m/s: no gait ({exc}; {time.process_time() - c0:.1f} s CPU)")
+            continue
         print(_line(f"predictive {speed} m/s", sol, time.process_time() - c0, gait_figures(sol)))
 
 
