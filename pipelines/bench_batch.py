@@ -1,27 +1,39 @@
 """Benchmark of ``gaitdyn batch``: serial vs the embedded Dask cluster, startup, linear scaling.
 
-Usage: ``python pipelines/bench_batch.py [--trials 200] [--serial 10] [--workers 2] [--out DIR] [--only PART]``
-(parts: ``batch`` = 1-4, ``help`` = 5, ``scaling`` = 6; default all)
+Usage: ``python pipelines/bench_batch.py [--trials 200] [--serial 10] [--workers 2] [--cycles 3] [--out DIR]
+[--only PART]`` (parts: ``batch`` = 1-5, ``help`` = 6, ``scaling`` = 7; default all)
 
-1. Two distinct synthetic trials (two subjects, speeds, cadences) from the synthetic gait lab,
-   written as C3D, and ``gaitdyn moments`` on each (the references).
+1. Two distinct synthetic trials (two subjects, speeds, cadences; ``--cycles`` gait cycles each, 3 by
+   default: about 3.6 s of walking, 50: about a minute) from the synthetic gait lab, written as C3D,
+   and ``gaitdyn moments`` on each (the references).
 2. ``--trials`` copies of them under different subject ids and two conditions (a manifest).
-3. Serial: ``--serial`` of them one after the other in this process (after one warm-up trial):
-   trials per minute. Embedded cluster: all of them through :func:`run_batch` (cluster start
-   included): trials per minute, speed-up, per-trial overhead (wall x workers / trials minus the
-   workers' own seconds per trial), then the rerun (everything skipped).
+3. Like for like: the serial job and the cluster do the same work, :func:`process_trial` on every
+   trial (the moments pipeline, its result folder without PNG plots, the per-trial tables), then the
+   batch tables and group figures (:func:`gaitdyn.batch.run._collect_tables`), each from a fresh
+   process (module imports included). Serial: a fresh process runs ``--serial`` trials (the first
+   one's extra time is the imports) and, after the cluster run, the batch tables over all of them:
+   its whole job is imports + trials x s/trial + tables. The machine's own limit: two such
+   processes at once, without Dask, each on ``--serial`` trials. Embedded cluster: everything
+   through :func:`run_batch` (cluster start and close included): trials per minute, speed-up, the
+   per-trial overhead (wall x workers / trials minus the serial seconds per trial) split into its
+   fixed part (start, tables, close) and the rest, then the rerun (everything skipped).
 4. Checks: every trial's ``moments.csv`` byte-identical to its reference, every (trial, side,
-   cycle, variable, percent) once in ``cycles.parquet`` and every cycle of every trial there.
-5. ``gaitdyn --help``: whole-process wall time (best and median of 7).
-6. ``compute_moments`` + ``write_outputs`` (data files) seconds per trial-minute, 1 minute vs 60 minutes of the
+   cycle, variable, percent) once in ``cycles.parquet`` and every cycle of every trial there, the
+   serial ``group.csv`` byte-identical to the cluster's.
+5. ``--cycles`` sets the trial length for a realistic load (the 200-trial acceptance run keeps 3).
+6. ``gaitdyn --help``: whole-process wall time (best and median of 7).
+7. ``compute_moments`` + ``write_outputs`` (data files) seconds per trial-minute, 1 minute vs 60 minutes of the
    synthetic trial repeated end to end in memory (:func:`repeated`; a timing load).
 
-The machine's load average and busiest other processes are printed first: the numbers depend on
-what else runs.
+The machine's load average and busiest other processes are printed first and last: the numbers
+depend on what else runs. Modules are imported inside the functions, so that the serial process
+(``--child``) and the cluster's spawned workers, which import this file, start as bare as
+``gaitdyn batch`` does.
 """
 
 import argparse
 import dataclasses
+import json
 import os
 import shutil
 import statistics
@@ -31,24 +43,13 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-import pyarrow.parquet as pq
-
-from gaitdyn.batch.adapter import options_from
-from gaitdyn.batch.run import run_batch
-from gaitdyn.batch.sources import collect_trials
-from gaitdyn.batch.trial import STAGING, process_trial
-from gaitdyn.datasets import generate_trial, write_trial
-from gaitdyn.mocap.readers import read_trial
-from gaitdyn.moments.outputs import write_outputs
-from gaitdyn.moments.pipeline import compute_moments
-
 SUBJECTS = {"tall": (1.80, 72.6, 1.20, 100.0, 0), "short": (1.70, 65.0, 1.10, 96.0, 1)}
-
 
 
 def repeated(trial, minutes: float):
     """The trial's frames repeated until it lasts ``minutes`` (in memory: the reader is not timed)."""
+    import numpy as np
+
     reps = int(np.ceil(minutes * 60 / (trial.time[-1] - trial.time[0])))
     n = len(trial.time)
 
@@ -60,6 +61,7 @@ def repeated(trial, minutes: float):
     return dataclasses.replace(trial, markers={k: tile(v) for k, v in trial.markers.items()},
                                time=trial.time[0] + np.arange(n * reps) / trial.point_rate, forceplates=plates,
                                analogs={}, events=[], model_outputs={})
+
 
 def machine_load() -> str:
     top = subprocess.run(["ps", "-eo", "pcpu,args", "--sort=-pcpu"], capture_output=True, text=True).stdout
@@ -80,6 +82,10 @@ def help_time(n: int = 7) -> tuple[float, float]:
 
 def moments_per_minute(c3d: Path, minutes: float, out: Path) -> float:
     """Seconds of compute_moments + write_outputs (no plots) per trial-minute."""
+    from gaitdyn.mocap.readers import read_trial
+    from gaitdyn.moments.outputs import write_outputs
+    from gaitdyn.moments.pipeline import compute_moments
+
     trial = repeated(read_trial(c3d), minutes)
     t = time.perf_counter()
     result = compute_moments(trial)
@@ -87,15 +93,63 @@ def moments_per_minute(c3d: Path, minutes: float, out: Path) -> float:
     return (time.perf_counter() - t) / ((trial.time[-1] - trial.time[0]) / 60)
 
 
+def child(manifest: Path, out: Path, first: int, count: int, tables: Path | None) -> dict:
+    """The serial job in this (fresh) process: trials ``first .. first + count`` (the first one's extra
+    time is the imports), then, with ``tables``, the batch tables over every trial of the manifest there."""
+    t = time.perf_counter()
+    from gaitdyn.batch.adapter import options_from
+    from gaitdyn.batch.run import _collect_tables
+    from gaitdyn.batch.sources import collect_trials
+    from gaitdyn.batch.trial import STAGING, process_trial
+
+    trials = collect_trials([manifest])
+    shutil.rmtree(out, ignore_errors=True)
+    (out / STAGING).mkdir(parents=True)
+    options = options_from()
+    assert process_trial(trials[first], out, options, plots=False).error is None
+    warm = time.perf_counter() - t
+    t = time.perf_counter()
+    for tr in trials[first + 1:first + 1 + count]:
+        assert process_trial(tr, out, options, plots=False).error is None
+    per_trial = (time.perf_counter() - t) / count
+    report = {"per_trial": per_trial, "imports": warm - per_trial}
+    if tables is not None:
+        t = time.perf_counter()
+        _collect_tables(trials, tables)
+        report["tables"] = time.perf_counter() - t
+    return report
+
+
+def run_children(manifest: Path, root: Path, jobs: list[tuple[int, int, Path | None]]) -> list[dict]:
+    """:func:`child` in fresh processes, all at once: ``(first, count, tables)`` each."""
+    argv = [json.dumps([str(manifest), str(root / f"serial{i}"), first, count, tables and str(tables)])
+            for i, (first, count, tables) in enumerate(jobs)]
+    procs = [subprocess.Popen([sys.executable, __file__, "--child", a], stdout=subprocess.PIPE, text=True)
+             for a in argv]
+    outs = [p.communicate()[0] for p in procs]
+    assert all(p.returncode == 0 for p in procs), outs
+    return [json.loads(o.splitlines()[-1]) for o in outs]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=200)
     ap.add_argument("--serial", type=int, default=10)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--cycles", type=int, default=3, help="gait cycles per synthetic trial (50: about a minute)")
     ap.add_argument("--long", type=float, default=60.0, help="minutes of the long trial")
     ap.add_argument("--out", type=Path, default=None, help="work folder (default a temporary one)")
     ap.add_argument("--only", choices=("batch", "help", "scaling"), action="append", help="run only these parts")
+    ap.add_argument("--child", help=argparse.SUPPRESS)  # the serial job's own process (JSON arguments of child)
     args = ap.parse_args()
+    if args.child:
+        manifest, out, first, count, tables = json.loads(args.child)
+        print(json.dumps(child(Path(manifest), Path(out), first, count, tables and Path(tables))))
+        return
+    from gaitdyn.datasets import generate_trial, write_trial
+    from gaitdyn.moments.outputs import write_outputs
+    from gaitdyn.moments.pipeline import compute_moments
+
     parts = set(args.only or ("batch", "help", "scaling"))
     root = args.out or Path(tempfile.mkdtemp(prefix="bench_batch_"))
     root.mkdir(parents=True, exist_ok=True)
@@ -106,9 +160,10 @@ def main() -> None:
         (root / sub).mkdir(exist_ok=True)
     t = time.perf_counter()
     for name, (h, m, speed, cadence, seed) in SUBJECTS.items():
-        c3d = root / "gen" / name / "synthetic_walk.c3d"
+        c3d = root / "gen" / f"{name}_{args.cycles}" / "synthetic_walk.c3d"
         if not c3d.exists():
-            write_trial(generate_trial(h, m, speed=speed, cadence=cadence, seed=seed), c3d.parent)
+            write_trial(generate_trial(h, m, speed=speed, cadence=cadence, seed=seed, n_cycles=args.cycles),
+                        c3d.parent)
         distinct[name] = c3d
         if "batch" in parts:
             write_outputs(compute_moments(c3d), root / "ref" / name)
@@ -129,6 +184,12 @@ def main() -> None:
 
 def bench_cluster(args, root: Path, distinct: dict) -> None:
     """Parts 2-4: serial vs embedded cluster over copies of the distinct trials, and the checks."""
+    import pyarrow.parquet as pq
+
+    from gaitdyn.batch.run import run_batch
+    from gaitdyn.batch.sources import collect_trials
+    from gaitdyn.moments.pipeline import compute_moments
+
     data = root / "data"
     shutil.rmtree(data, ignore_errors=True)
     rows, origin = [], {}
@@ -140,30 +201,52 @@ def bench_cluster(args, root: Path, distinct: dict) -> None:
         shutil.copyfile(distinct[name], path)
         rows.append(f"{subject}/{path.name},{subject},{condition},,")
         origin[f"{subject}/walk_{name}"] = name
-    (data / "manifest.csv").write_text("path,subject,condition,mass,height\n" + "\n".join(rows) + "\n")
-    trials = collect_trials([data / "manifest.csv"])
+    manifest = data / "manifest.csv"
+    manifest.write_text("path,subject,condition,mass,height\n" + "\n".join(rows) + "\n")
+    trials = collect_trials([manifest])
+    n, k = len(trials), args.serial
+    ref_cycles = {name: len(compute_moments(c3d).cycles) for name, c3d in distinct.items()}
 
-    serial_out = root / "serial"
-    shutil.rmtree(serial_out, ignore_errors=True)
-    (serial_out / STAGING).mkdir(parents=True)
-    options = options_from()
-    process_trial(trials[0], serial_out, options, plots=False)  # warm-up: imports
-    t = time.perf_counter()
-    for tr in trials[1:args.serial + 1]:
-        assert process_trial(tr, serial_out, options, plots=False).error is None
-    serial = (time.perf_counter() - t) / args.serial
-    print(f"serial, one process: {serial:.2f} s/trial = {60 / serial:.1f} trials/min ({args.serial} trials)")
+    (serial,) = run_children(manifest, root, [(0, k, None)])
+    duration = json.loads((root / "serial0" / trials[0].trial / "summary.json").read_text())["duration_s"]
+    print(f"like for like: serial and cluster both run process_trial on each trial (moments, result folder without "
+          f"PNG plots, per-trial tables), then the batch tables and group figures, each from a fresh process "
+          f"(imports included); trials of {args.cycles} gait cycles ({duration:.1f} s of walking)")
+    pair = run_children(manifest, root, [(0, k, None), (k + 1, k, None)])
+    ceiling = 2 * serial["per_trial"] / statistics.mean(c["per_trial"] for c in pair)
+    print(f"serial, one fresh process: imports {serial['imports']:.2f} s, then {serial['per_trial']:.3f} s/trial "
+          f"({k} trials)")
+    each = ", ".join(f"{c['per_trial']:.3f}" for c in pair)
+    print(f"two such processes at once, no Dask: {each} s/trial each: "
+          f"this machine's limit for the trials, {ceiling:.2f}x")
 
     out = root / "batch"
     shutil.rmtree(out, ignore_errors=True)
     report = run_batch(trials, out, plots=False, workers=args.workers, progress=False, say=print)
     assert not report.failed, report.failed
-    wall = report.seconds
-    worker_s = statistics.mean(o.seconds for o in report.processed)
-    overhead = wall * args.workers / len(trials) - worker_s
-    print(f"embedded cluster, {args.workers} workers: {len(trials)} trials in {wall:.1f} s = "
-          f"{60 * len(trials) / wall:.1f} trials/min, speed-up {serial * len(trials) / wall:.2f}x; "
-          f"worker time {worker_s:.2f} s/trial, overhead {overhead:.2f} s/trial (start, scheduling, tables)")
+    wall, ph = report.seconds, report.phases
+    worker_s = statistics.median(o.seconds for o in report.processed)
+
+    farm = root / "serial_tables"  # the cluster's trial folders, linked: the serial tables over the same results
+    shutil.rmtree(farm, ignore_errors=True)
+    farm.mkdir()
+    for subject in sorted({t.trial.split("/")[0] for t in trials}):
+        (farm / subject).symlink_to((out / subject).resolve(), target_is_directory=True)
+    (tabled,) = run_children(manifest, root, [(0, 1, farm)])
+    serial_trials = serial["imports"] + n * serial["per_trial"]
+    serial_job = serial_trials + tabled["tables"]
+    print(f"serial job, {n} trials: {serial['imports']:.1f} s imports + {n} x {serial['per_trial']:.3f} s + "
+          f"{tabled['tables']:.1f} s tables = {serial_job:.1f} s = {60 * n / serial_job:.1f} trials/min")
+    print(f"embedded cluster, {args.workers} workers: {n} trials in {wall:.1f} s = {60 * n / wall:.1f} trials/min, "
+          f"speed-up {serial_job / wall:.2f}x (start {ph['start']:.1f} s, trials {ph['trials']:.1f} s, tables "
+          f"{ph['tables']:.1f} s, close {ph['close']:.1f} s)")
+    fixed = (ph["start"] + ph["tables"] + ph["close"]) * args.workers / n
+    overhead = wall * args.workers / n - serial["per_trial"]
+    print(f"trials alone (imports included): serial {serial_trials:.1f} s, cluster {ph['trials']:.1f} s, speed-up "
+          f"{serial_trials / ph['trials']:.2f}x; a worker's median {worker_s:.3f} s/trial")
+    print(f"per-trial overhead: {overhead:.3f} s/trial (wall x workers / trials - serial s/trial), of which "
+          f"{fixed:.3f} fixed (start, tables, close) and {overhead - fixed:.3f} in the trials (imports, scheduling, "
+          f"the cores' contention)")
     rerun = run_batch(trials, out, plots=False, workers=args.workers, progress=False, say=print)
     print(f"rerun: {len(rerun.skipped)} skipped, {len(rerun.processed)} processed, {rerun.seconds:.1f} s")
 
@@ -172,9 +255,10 @@ def bench_cluster(args, root: Path, distinct: dict) -> None:
     long = pq.read_table(out / "cycles.parquet", columns=["trial", "side", "cycle", "variable", "percent"])
     keys = long.group_by(long.column_names).aggregate([]).num_rows
     cycles = long.group_by(["trial", "side", "cycle"]).aggregate([]).num_rows
-    ref_cycles = {name: len(compute_moments(c3d).cycles) for name, c3d in distinct.items()}
+    same_group = (farm / "group.csv").read_bytes() == (out / "group.csv").read_bytes()
     print(f"identical moments.csv: {len(origin) - len(bad)}/{len(origin)}; parquet rows {long.num_rows}, distinct "
-          f"keys {keys}; cycles {cycles} (expected {sum(ref_cycles[n] for n in origin.values())})")
+          f"keys {keys}; cycles {cycles} (expected {sum(ref_cycles[n] for n in origin.values())}); serial group.csv "
+          f"{'identical to' if same_group else 'DIFFERENT from'} the cluster's")
 
 
 if __name__ == "__main__":

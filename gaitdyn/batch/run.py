@@ -26,7 +26,7 @@ import os
 import shutil
 import sys
 import time
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -54,6 +54,9 @@ class BatchReport:
         The Dask dashboard's address, when one ran.
     outputs : dict of str to Path
         The batch-level files written.
+    phases : dict of str to float
+        Wall time of each part, s: ``start`` (the cluster or the connection to it), ``trials``,
+        ``tables`` (the batch tables and group figures), ``close``; the cluster's only when trials ran.
     """
 
     processed: list = field(default_factory=list)
@@ -62,6 +65,7 @@ class BatchReport:
     seconds: float = 0.0
     dashboard: str | None = None
     outputs: dict = field(default_factory=dict)
+    phases: dict = field(default_factory=dict)
 
 
 @contextmanager
@@ -109,8 +113,45 @@ def _progress(total: int, enabled: bool):
     return tqdm(total=total, unit="trial", file=sys.stderr, disable=not enabled, dynamic_ncols=True, smoothing=0.1)
 
 
-def _collect_tables(trials: list[TrialSource], out: Path) -> dict[str, Path]:
-    """Write the batch tables and group plots over every trial with a complete result."""
+#: The group figures' title.
+GROUP_TITLE = "mean ± SD over trials"
+
+
+def plot_group(curves, units: str, path: str | Path) -> str:
+    """Draw one group figure (:func:`gaitdyn.viz.group_plots.plot_group_curves`) as the PNG ``path``.
+
+    A task for a Dask worker: it returns the path written, not the figure.
+
+    Parameters
+    ----------
+    curves : dict
+        :func:`gaitdyn.batch.tables.group_curves`.
+    units : str
+        The panels' unit (``"N·m/kg"``, ``"deg"``).
+    path : path
+        The PNG file.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> plot_group(tables.group_curves(means, "_deg"), "deg", "group_angles.png")  # doctest: +SKIP
+    'group_angles.png'
+    """
+    from gaitdyn.viz.group_plots import plot_group_curves
+
+    plot_group_curves(curves, units=units, path=path, title=GROUP_TITLE)
+    return str(path)
+
+
+def _collect_tables(trials: list[TrialSource], out: Path, client=None) -> dict[str, Path]:
+    """Write the batch tables and group plots over every trial with a complete result.
+
+    With a Dask ``client`` the group figures (the slowest part) are drawn on its workers, in
+    parallel, while this process writes the tables.
+    """
     import pyarrow.parquet as pq
 
     from gaitdyn.io import atomic_write
@@ -127,19 +168,24 @@ def _collect_tables(trials: list[TrialSource], out: Path) -> dict[str, Path]:
         return {}
     written = {"cycles": out / "cycles.parquet", "summary": out / "summary.csv", "group": out / "group.csv"}
     long = tables.long_table(parts)
-    with atomic_write(written["cycles"], "wb") as fh:
-        pq.write_table(long, fh)
-    tables.write_csv(written["summary"], summary)
     means = tables.trial_means(long)
-    tables.write_csv(written["group"], tables.group_table(means).to_pylist())
-    from gaitdyn.viz.group_plots import plot_group_curves
-
+    figures = []
     for key, suffix, unit in (("group_moments_png", "_moment_Nm_per_kg", "N·m/kg"),
                               ("group_angles_png", "_deg", "deg")):
         curves = tables.group_curves(means, suffix)
         if curves:
             written[key] = out / f"{key.removesuffix('_png')}.png"
-            plot_group_curves(curves, units=unit, path=written[key], title="mean ± SD over trials")
+            figures.append((curves, unit, written[key].resolve()))
+    drawing = [client.submit(plot_group, *figure, pure=False) for figure in figures] if client is not None else []
+    with atomic_write(written["cycles"], "wb") as fh:
+        pq.write_table(long, fh)
+    tables.write_csv(written["summary"], summary)
+    tables.write_csv(written["group"], tables.group_table(means).to_pylist())
+    if client is not None:
+        client.gather(drawing)
+    else:
+        for figure in figures:
+            plot_group(*figure)
     return written
 
 
@@ -195,44 +241,51 @@ def run_batch(trials: list[TrialSource], out: str | Path, *, options=None, plots
             todo.append(t)
     if report.skipped:
         say(f"{len(report.skipped)} trial(s) done already (same settings.json and input {CHECKSUM}): skipped")
+    phases, t = report.phases, time.perf_counter()
+    with ExitStack() as stack:
+        client = stack.enter_context(dask_client(scheduler, workers, memory_limit)) if todo else None
+        if client is not None:
+            phases["start"], t = time.perf_counter() - t, time.perf_counter()
+            _run(client, todo, out, options, plots, progress, say, report)
+            phases["trials"], t = time.perf_counter() - t, time.perf_counter()
+        failed = [{"trial": o.trial, "error": o.error} for o in report.processed if o.error]
+        report.failed = {r["trial"]: r["error"] for r in failed}
+        tables.write_csv(out / "failures.csv", failed, fields=["trial", "error"])
+        report.outputs = {"failures": out / "failures.csv", **_collect_tables(trials, out, client)}
+        phases["tables"], t = time.perf_counter() - t, time.perf_counter()
     if todo:
-        _run(todo, out, options, plots, scheduler, workers, memory_limit, progress, say, report)
-    failed = [{"trial": o.trial, "error": o.error} for o in report.processed if o.error]
-    report.failed = {r["trial"]: r["error"] for r in failed}
-    tables.write_csv(out / "failures.csv", failed, fields=["trial", "error"])
-    report.outputs = {"failures": out / "failures.csv", **_collect_tables(trials, out)}
+        phases["close"] = time.perf_counter() - t
     shutil.rmtree(staging, ignore_errors=True)
     report.seconds = time.perf_counter() - t_start
     return report
 
 
-def _run(todo, out, options, plots, scheduler, workers, memory_limit, progress, say, report) -> None:
+def _run(client, todo, out, options, plots, progress, say, report) -> None:
     import importlib.util
 
     from distributed import as_completed
 
-    with dask_client(scheduler, workers, memory_limit) as client:
-        if importlib.util.find_spec("bokeh") and "dashboard" in client.scheduler_info().get("services", {}):
-            say(f"Dask dashboard: {client.dashboard_link}")
-        futures = client.map(process_trial, todo, out=out.resolve(), options=options, plots=plots, pure=False)
-        names = {f.key: t.trial for f, t in zip(futures, todo, strict=True)}
-        bar = _progress(len(todo), progress)
-        done = failed = 0
-        try:
-            for fut in as_completed(futures):
-                try:
-                    outcome = fut.result()
-                except Exception as exc:  # the worker died on it (KilledWorker) or the cluster lost it
-                    outcome = TrialOutcome(names[fut.key], f"{type(exc).__name__}: worker lost while running it "
-                                           f"(killed, or over its memory limit): {exc}".splitlines()[0])
-                report.processed.append(outcome)
-                done, failed = done + (outcome.error is None), failed + (outcome.error is not None)
-                bar.set_postfix_str(f"done {done}, failed {failed}, remaining {len(todo) - done - failed}")
-                bar.update()
-                fut.release()
-        except KeyboardInterrupt:
-            client.cancel(futures)
-            bar.close()
-            say(f"interrupted: {done} trial(s) done, {len(todo) - done - failed} not finished (rerun to resume)")
-            raise
+    if importlib.util.find_spec("bokeh") and "dashboard" in client.scheduler_info().get("services", {}):
+        say(f"Dask dashboard: {client.dashboard_link}")
+    futures = client.map(process_trial, todo, out=out.resolve(), options=options, plots=plots, pure=False)
+    names = {f.key: t.trial for f, t in zip(futures, todo, strict=True)}
+    bar = _progress(len(todo), progress)
+    done = failed = 0
+    try:
+        for fut in as_completed(futures):
+            try:
+                outcome = fut.result()
+            except Exception as exc:  # the worker died on it (KilledWorker) or the cluster lost it
+                outcome = TrialOutcome(names[fut.key], f"{type(exc).__name__}: worker lost while running it "
+                                       f"(killed, or over its memory limit): {exc}".splitlines()[0])
+            report.processed.append(outcome)
+            done, failed = done + (outcome.error is None), failed + (outcome.error is not None)
+            bar.set_postfix_str(f"done {done}, failed {failed}, remaining {len(todo) - done - failed}")
+            bar.update()
+            fut.release()
+    except KeyboardInterrupt:
+        client.cancel(futures)
         bar.close()
+        say(f"interrupted: {done} trial(s) done, {len(todo) - done - failed} not finished (rerun to resume)")
+        raise
+    bar.close()

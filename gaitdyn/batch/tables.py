@@ -127,23 +127,32 @@ def group_table(means):
 
 
 def group_curves(means, suffix: str) -> dict[str, dict[str, np.ndarray]]:
-    """``{"<variable> (<side>)": {condition: (n_trials, 101)}}`` of the variables ending in ``suffix``."""
+    """``{"<variable> (<side>)": {condition: (n_trials, 101)}}`` of the variables ending in ``suffix``.
+
+    Panels come by variable, then right before left; conditions and trials in sorted order.
+    """
     import pyarrow.compute as pc
 
     from gaitdyn.conventions import Side
 
     out: dict[str, dict[str, np.ndarray]] = {}
     means = means.filter(pc.ends_with(means["variable"], suffix))
-    rows = means.sort_by([("variable", "ascending"), ("side", "descending"), ("condition", "ascending"),
-                          ("trial", "ascending"), ("percent", "ascending")]).to_pydict()
-    curves: dict[tuple[str, str, str], dict[str, list]] = {}
-    for variable, side, condition, trial, value in zip(rows["variable"], rows["side"], rows["condition"],
-                                                       rows["trial"], rows["value"], strict=True):
-        if variable.endswith(suffix):
-            curves.setdefault((variable, side, condition), {}).setdefault(trial, []).append(value)
-    for (variable, side, condition), per_trial in curves.items():
+    if not means.num_rows:
+        return out
+    means = means.sort_by([("variable", "ascending"), ("side", "descending"), ("condition", "ascending"),
+                           ("trial", "ascending"), ("percent", "ascending")]).combine_chunks()
+    codes, labels = {}, {}
+    for k in ("variable", "side", "condition", "trial"):
+        encoded = pc.dictionary_encode(means[k].chunk(0))
+        codes[k], labels[k] = encoded.indices.to_numpy(), encoded.dictionary.to_pylist()
+    values = means["value"].to_numpy()
+    key = np.stack([codes["variable"], codes["side"], codes["condition"]])
+    starts = np.flatnonzero(np.r_[True, np.any(key[:, 1:] != key[:, :-1], axis=0)])
+    for s, e in zip(starts, np.r_[starts[1:], len(values)], strict=True):
+        variable, side, condition = (labels[k][codes[k][s]] for k in ("variable", "side", "condition"))
+        n_trials = 1 + np.count_nonzero(np.diff(codes["trial"][s:e]))  # each trial's rows are contiguous
         panel = f"{variable.removesuffix(suffix).replace('_', ' ')} ({Side.parse(side).value.lower()})"
-        out.setdefault(panel, {})[condition] = np.array(list(per_trial.values()))
+        out.setdefault(panel, {})[condition] = values[s:e].reshape(n_trials, -1)
     return out
 
 
