@@ -28,8 +28,10 @@ from gaitdyn.batch import adapter
 PERCENT = np.arange(101, dtype=np.int16)
 
 
-def trial_table(result):
+def trial_table(result, curves=None):
     """One trial's long table: ``side, cycle, percent, variable, value`` (pyarrow.Table).
+
+    ``curves``: the result's :func:`gaitdyn.batch.adapter.curves`, when computed already.
 
     Examples
     --------
@@ -42,7 +44,7 @@ def trial_table(result):
     cycles = adapter.cycles(result)
     parts = {"side": [], "cycle": [], "variable": [], "value": []}
     variables: list[str] = []
-    for column, sides in adapter.curves(result).items():
+    for column, sides in (adapter.curves(result) if curves is None else curves).items():
         k, variable = adapter.split_column(column)
         for side_name, arr in sides.items():
             all_cycles = cycles[side_name]
@@ -68,8 +70,11 @@ def trial_table(result):
     })
 
 
-def trial_summary(result) -> dict:
-    """One trial's summary row (see the module docstring): speed, cadence, stance %, peak moments."""
+def trial_summary(result, curves=None) -> dict:
+    """One trial's summary row (see the module docstring): speed, cadence, stance %, peak moments.
+
+    ``curves``: the result's :func:`gaitdyn.batch.adapter.curves`, when computed already.
+    """
     cycles = adapter.cycles(result)
     time = np.asarray(result.time, float)
     hips = [result.landmarks[s]["hip"][:, 0] for s in ("Right", "Left") if s in result.landmarks]
@@ -83,7 +88,7 @@ def trial_summary(result) -> dict:
         row[f"cycles_{k}"] = len(rows)
         row[f"cycles_on_plate_{k}"] = sum(c[3] for c in rows)
         row[f"stance_pct_{k}"] = float(np.mean(stance)) if stance else math.nan
-    for column, sides in adapter.curves(result).items():
+    for column, sides in (adapter.curves(result) if curves is None else curves).items():
         if column.endswith("_moment_Nm_per_kg"):
             (arr,) = sides.values()
             row[f"peak_{column}"] = float(arr.mean(axis=0).max())

@@ -121,8 +121,9 @@ def process_trial(source: TrialSource, out: str | Path, options, plots: bool = T
         result = adapter.compute(source, options)
         with output_dir(staging) as tmp:
             adapter.write_result(result, tmp, plots)
-            pq.write_table(trial_table(result), tmp / CYCLES)
-            (tmp / SUMMARY).write_text(json.dumps(trial_summary(result), indent=2) + "\n")
+            curves = adapter.curves(result)  # once for both tables
+            pq.write_table(trial_table(result, curves), tmp / CYCLES)
+            (tmp / SUMMARY).write_text(json.dumps(trial_summary(result, curves), indent=2) + "\n")
             (tmp / CHECKSUM).write_text(f"{checksum}  {source.path.name}\n")
         _install(staging, out / source.trial)
     except Exception as exc:  # a bad trial is a row of failures.csv, not the end of the batch
