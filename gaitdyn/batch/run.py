@@ -68,6 +68,14 @@ class BatchReport:
     phases: dict = field(default_factory=dict)
 
 
+#: Dask settings of the embedded cluster. This process runs its scheduler and nannies beside the
+#: client, on the cores the workers need: their periodic checks run at a few hertz instead of 10-50
+#: (each worker's memory is still checked against its limit twice a second), and with equal workers
+#: that each take the next queued trial, work stealing has nothing to balance.
+QUIET = {"distributed.admin.tick.interval": "1s", "distributed.admin.system-monitor.interval": "5s",
+         "distributed.worker.memory.monitor-interval": "500ms", "distributed.scheduler.work-stealing": False}
+
+
 @contextmanager
 def dask_client(scheduler: str | None = None, workers: int | None = None, memory_limit="auto"):
     """A Dask client: on the cluster at ``scheduler``, else on an embedded LocalCluster.
@@ -99,10 +107,13 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, memory
         finally:
             client.close()
         return
+    import dask
+
     n = workers or len(os.sched_getaffinity(0))
     # the scheduler's HTTP server runs with or without bokeh (which adds the dashboard pages): on 127.0.0.1
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, memory_limit=memory_limit,
-                      host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR) as cluster, \
+    with dask.config.set(QUIET), \
+            LocalCluster(n_workers=n, threads_per_worker=1, processes=True, memory_limit=memory_limit,
+                         host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR) as cluster, \
             Client(cluster) as client:
         yield client
 
@@ -110,7 +121,8 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, memory
 def _progress(total: int, enabled: bool):
     from tqdm import tqdm
 
-    return tqdm(total=total, unit="trial", file=sys.stderr, disable=not enabled, dynamic_ncols=True, smoothing=0.1)
+    return tqdm(total=total, unit="trial", file=sys.stderr, disable=not enabled, dynamic_ncols=True, smoothing=0.1,
+                mininterval=0.5)
 
 
 #: The group figures' title.
@@ -234,8 +246,8 @@ def run_batch(trials: list[TrialSource], out: str | Path, *, options=None, plots
     staging.mkdir(parents=True)
     report = BatchReport()
     todo = []
-    for t in trials:
-        if is_done(out / t.trial, options, t, plots, sha256(t.path)):
+    for t in trials:  # a trial without a result folder has nothing to hash
+        if (out / t.trial).is_dir() and is_done(out / t.trial, options, t, plots, sha256(t.path)):
             report.skipped.append(t.trial)
         else:
             todo.append(t)
