@@ -68,12 +68,15 @@ class BatchReport:
     phases: dict = field(default_factory=dict)
 
 
-#: Dask settings of the embedded cluster. This process runs its scheduler and nannies beside the
-#: client, on the cores the workers need: their periodic checks run at a few hertz instead of 10-50
-#: (each worker's memory is still checked against its limit twice a second), and with equal workers
-#: that each take the next queued trial, work stealing has nothing to balance.
+#: Dask settings of the embedded cluster. Its workers' statistical profiler (a stack sample every
+#: 10 ms, for the dashboard) costs a trial about a sixth of its time: off. This process runs the
+#: scheduler and nannies beside the client, on the cores the workers need: their periodic checks
+#: run at a few hertz instead of 10-50 (each worker's memory is still checked against its limit
+#: twice a second), and with equal workers that each take the next queued trial, work stealing
+#: has nothing to balance.
 QUIET = {"distributed.admin.tick.interval": "1s", "distributed.admin.system-monitor.interval": "5s",
-         "distributed.worker.memory.monitor-interval": "500ms", "distributed.scheduler.work-stealing": False}
+         "distributed.worker.memory.monitor-interval": "500ms", "distributed.scheduler.work-stealing": False,
+         "distributed.worker.profile.enabled": False}
 
 
 @contextmanager
