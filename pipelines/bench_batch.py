@@ -131,6 +131,26 @@ def run_children(manifest: Path, root: Path, jobs: list[tuple[int, int, Path | N
     return [json.loads(o.splitlines()[-1]) for o in outs]
 
 
+def make_distinct(args, root: Path, references: bool) -> dict[str, Path]:
+    """Part 1: the distinct trials as C3D (kept between runs), and their ``gaitdyn moments`` references."""
+    from gaitdyn.datasets import generate_trial, write_trial
+    from gaitdyn.moments.outputs import write_outputs
+    from gaitdyn.moments.pipeline import compute_moments
+
+    distinct = {}
+    for sub in ("gen", "ref"):
+        (root / sub).mkdir(exist_ok=True)
+    for name, (h, m, speed, cadence, seed) in SUBJECTS.items():
+        c3d = root / "gen" / f"{name}_{args.cycles}" / "synthetic_walk.c3d"
+        if not c3d.exists():
+            write_trial(generate_trial(h, m, speed=speed, cadence=cadence, seed=seed, n_cycles=args.cycles),
+                        c3d.parent)
+        distinct[name] = c3d
+        if references:
+            write_outputs(compute_moments(c3d), root / "ref" / name)
+    return distinct
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=200)
@@ -146,27 +166,13 @@ def main() -> None:
         manifest, out, first, count, tables = json.loads(args.child)
         print(json.dumps(child(Path(manifest), Path(out), first, count, tables and Path(tables))))
         return
-    from gaitdyn.datasets import generate_trial, write_trial
-    from gaitdyn.moments.outputs import write_outputs
-    from gaitdyn.moments.pipeline import compute_moments
-
     parts = set(args.only or ("batch", "help", "scaling"))
     root = args.out or Path(tempfile.mkdtemp(prefix="bench_batch_"))
     root.mkdir(parents=True, exist_ok=True)
     print(machine_load())
 
-    distinct = {}
-    for sub in ("gen", "ref"):
-        (root / sub).mkdir(exist_ok=True)
     t = time.perf_counter()
-    for name, (h, m, speed, cadence, seed) in SUBJECTS.items():
-        c3d = root / "gen" / f"{name}_{args.cycles}" / "synthetic_walk.c3d"
-        if not c3d.exists():
-            write_trial(generate_trial(h, m, speed=speed, cadence=cadence, seed=seed, n_cycles=args.cycles),
-                        c3d.parent)
-        distinct[name] = c3d
-        if "batch" in parts:
-            write_outputs(compute_moments(c3d), root / "ref" / name)
+    distinct = make_distinct(args, root, references="batch" in parts)
     print(f"distinct trials and references: {time.perf_counter() - t:.1f} s")
     if "batch" in parts:
         bench_cluster(args, root, distinct)
@@ -180,6 +186,34 @@ def main() -> None:
         print(f"moments per trial-minute: 1 min {short:.2f} s, {args.long:g} min {long_s:.2f} s, "
               f"ratio {long_s / short:.2f}")
     print(machine_load())
+
+
+def print_speed_up(args, report, before: dict, after: dict, pair: list[dict]) -> None:
+    """The serial job (measured before and after the cluster: the mean), the machine's limit, the cluster."""
+    n, k = len(report.processed), args.serial
+    serial = {key: statistics.mean((before[key], after[key])) for key in ("imports", "per_trial")}
+    ceiling = 2 * serial["per_trial"] / statistics.mean(c["per_trial"] for c in pair)
+    print(f"serial, one fresh process ({k} trials; before, after the cluster): imports {before['imports']:.2f}, "
+          f"{after['imports']:.2f} s, then {before['per_trial']:.3f}, {after['per_trial']:.3f} s/trial")
+    each = ", ".join(f"{c['per_trial']:.3f}" for c in pair)
+    print(f"two such processes at once, no Dask (before, after): {each} s/trial each: this machine's limit for "
+          f"the trials, {ceiling:.2f}x")
+    wall, ph = report.seconds, report.phases
+    serial_trials = serial["imports"] + n * serial["per_trial"]
+    serial_job = serial_trials + after["tables"]
+    print(f"serial job, {n} trials: {serial['imports']:.1f} s imports + {n} x {serial['per_trial']:.3f} s + "
+          f"{after['tables']:.1f} s tables = {serial_job:.1f} s = {60 * n / serial_job:.1f} trials/min")
+    print(f"embedded cluster, {args.workers} workers: {n} trials in {wall:.1f} s = {60 * n / wall:.1f} trials/min, "
+          f"speed-up {serial_job / wall:.2f}x (start {ph['start']:.1f} s, trials {ph['trials']:.1f} s, tables "
+          f"{ph['tables']:.1f} s, close {ph['close']:.1f} s)")
+    fixed = (ph["start"] + ph["tables"] + ph["close"]) * args.workers / n
+    overhead = wall * args.workers / n - serial["per_trial"]
+    worker_s = statistics.median(o.seconds for o in report.processed)
+    print(f"trials alone (imports included): serial {serial_trials:.1f} s, cluster {ph['trials']:.1f} s, speed-up "
+          f"{serial_trials / ph['trials']:.2f}x; a worker's median {worker_s:.3f} s/trial")
+    print(f"per-trial overhead: {overhead:.3f} s/trial (wall x workers / trials - serial s/trial), of which "
+          f"{fixed:.3f} fixed (start, tables, close) and {overhead - fixed:.3f} in the trials (imports, scheduling, "
+          f"the cores' contention)")
 
 
 def bench_cluster(args, root: Path, distinct: dict) -> None:
@@ -204,49 +238,29 @@ def bench_cluster(args, root: Path, distinct: dict) -> None:
     manifest = data / "manifest.csv"
     manifest.write_text("path,subject,condition,mass,height\n" + "\n".join(rows) + "\n")
     trials = collect_trials([manifest])
-    n, k = len(trials), args.serial
+    k = args.serial
     ref_cycles = {name: len(compute_moments(c3d).cycles) for name, c3d in distinct.items()}
 
-    (serial,) = run_children(manifest, root, [(0, k, None)])
+    (before,) = run_children(manifest, root, [(0, k, None)])
     duration = json.loads((root / "serial0" / trials[0].trial / "summary.json").read_text())["duration_s"]
     print(f"like for like: serial and cluster both run process_trial on each trial (moments, result folder without "
           f"PNG plots, per-trial tables), then the batch tables and group figures, each from a fresh process "
           f"(imports included); trials of {args.cycles} gait cycles ({duration:.1f} s of walking)")
     pair = run_children(manifest, root, [(0, k, None), (k + 1, k, None)])
-    ceiling = 2 * serial["per_trial"] / statistics.mean(c["per_trial"] for c in pair)
-    print(f"serial, one fresh process: imports {serial['imports']:.2f} s, then {serial['per_trial']:.3f} s/trial "
-          f"({k} trials)")
-    each = ", ".join(f"{c['per_trial']:.3f}" for c in pair)
-    print(f"two such processes at once, no Dask: {each} s/trial each: "
-          f"this machine's limit for the trials, {ceiling:.2f}x")
 
     out = root / "batch"
     shutil.rmtree(out, ignore_errors=True)
     report = run_batch(trials, out, plots=False, workers=args.workers, progress=False, say=print)
     assert not report.failed, report.failed
-    wall, ph = report.seconds, report.phases
-    worker_s = statistics.median(o.seconds for o in report.processed)
 
     farm = root / "serial_tables"  # the cluster's trial folders, linked: the serial tables over the same results
     shutil.rmtree(farm, ignore_errors=True)
     farm.mkdir()
     for subject in sorted({t.trial.split("/")[0] for t in trials}):
         (farm / subject).symlink_to((out / subject).resolve(), target_is_directory=True)
-    (tabled,) = run_children(manifest, root, [(0, 1, farm)])
-    serial_trials = serial["imports"] + n * serial["per_trial"]
-    serial_job = serial_trials + tabled["tables"]
-    print(f"serial job, {n} trials: {serial['imports']:.1f} s imports + {n} x {serial['per_trial']:.3f} s + "
-          f"{tabled['tables']:.1f} s tables = {serial_job:.1f} s = {60 * n / serial_job:.1f} trials/min")
-    print(f"embedded cluster, {args.workers} workers: {n} trials in {wall:.1f} s = {60 * n / wall:.1f} trials/min, "
-          f"speed-up {serial_job / wall:.2f}x (start {ph['start']:.1f} s, trials {ph['trials']:.1f} s, tables "
-          f"{ph['tables']:.1f} s, close {ph['close']:.1f} s)")
-    fixed = (ph["start"] + ph["tables"] + ph["close"]) * args.workers / n
-    overhead = wall * args.workers / n - serial["per_trial"]
-    print(f"trials alone (imports included): serial {serial_trials:.1f} s, cluster {ph['trials']:.1f} s, speed-up "
-          f"{serial_trials / ph['trials']:.2f}x; a worker's median {worker_s:.3f} s/trial")
-    print(f"per-trial overhead: {overhead:.3f} s/trial (wall x workers / trials - serial s/trial), of which "
-          f"{fixed:.3f} fixed (start, tables, close) and {overhead - fixed:.3f} in the trials (imports, scheduling, "
-          f"the cores' contention)")
+    (after,) = run_children(manifest, root, [(0, k, farm)])  # the serial trials again, then the tables
+    pair += run_children(manifest, root, [(0, k, None), (k + 1, k, None)])
+    print_speed_up(args, report, before, after, pair)
     rerun = run_batch(trials, out, plots=False, workers=args.workers, progress=False, say=print)
     print(f"rerun: {len(rerun.skipped)} skipped, {len(rerun.processed)} processed, {rerun.seconds:.1f} s")
 

@@ -161,6 +161,26 @@ def plot_group(curves, units: str, path: str | Path) -> str:
     return str(path)
 
 
+def _to_do(trials: list[TrialSource], out: Path, options, plots: bool) -> list[TrialSource]:
+    """The trials without a complete result of these options in ``out`` (no result folder: nothing to hash)."""
+    return [t for t in trials if not ((out / t.trial).is_dir()
+                                      and is_done(out / t.trial, options, t, plots, sha256(t.path)))]
+
+
+def _read_results(trials: list[TrialSource], out: Path) -> tuple[list, list[dict]]:
+    """``(trial, subject, condition, long table)`` and the summary row of every trial with a complete result."""
+    import pyarrow.parquet as pq
+
+    parts, summary = [], []
+    for t in trials:
+        folder = out / t.trial
+        if (folder / CYCLES).is_file() and (folder / SUMMARY).is_file():
+            parts.append((t.trial, t.subject, t.condition, pq.read_table(folder / CYCLES)))
+            summary.append({"trial": t.trial, "subject": t.subject, "condition": t.condition,
+                            **json.loads((folder / SUMMARY).read_text())})
+    return parts, summary
+
+
 def _collect_tables(trials: list[TrialSource], out: Path, client=None) -> dict[str, Path]:
     """Write the batch tables and group plots over every trial with a complete result.
 
@@ -171,14 +191,7 @@ def _collect_tables(trials: list[TrialSource], out: Path, client=None) -> dict[s
 
     from gaitdyn.io import atomic_write
 
-    parts, summary = [], []
-    for t in trials:
-        folder = out / t.trial
-        if not (folder / CYCLES).is_file() or not (folder / SUMMARY).is_file():
-            continue
-        parts.append((t.trial, t.subject, t.condition, pq.read_table(folder / CYCLES)))
-        summary.append({"trial": t.trial, "subject": t.subject, "condition": t.condition,
-                        **json.loads((folder / SUMMARY).read_text())})
+    parts, summary = _read_results(trials, out)
     if not parts:
         return {}
     written = {"cycles": out / "cycles.parquet", "summary": out / "summary.csv", "group": out / "group.csv"}
@@ -196,11 +209,7 @@ def _collect_tables(trials: list[TrialSource], out: Path, client=None) -> dict[s
         pq.write_table(long, fh)
     tables.write_csv(written["summary"], summary)
     tables.write_csv(written["group"], tables.group_table(means).to_pylist())
-    if client is not None:
-        client.gather(drawing)
-    else:
-        for figure in figures:
-            plot_group(*figure)
+    _ = client.gather(drawing) if client is not None else [plot_group(*figure) for figure in figures]
     return written
 
 
@@ -248,12 +257,8 @@ def run_batch(trials: list[TrialSource], out: str | Path, *, options=None, plots
     shutil.rmtree(staging, ignore_errors=True)  # what an interrupted run left: incomplete by construction
     staging.mkdir(parents=True)
     report = BatchReport()
-    todo = []
-    for t in trials:  # a trial without a result folder has nothing to hash
-        if (out / t.trial).is_dir() and is_done(out / t.trial, options, t, plots, sha256(t.path)):
-            report.skipped.append(t.trial)
-        else:
-            todo.append(t)
+    todo = _to_do(trials, out, options, plots)
+    report.skipped = [t.trial for t in trials if t not in todo]
     if report.skipped:
         say(f"{len(report.skipped)} trial(s) done already (same settings.json and input {CHECKSUM}): skipped")
     phases, t = report.phases, time.perf_counter()
