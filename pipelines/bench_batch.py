@@ -4,7 +4,7 @@ Usage: ``python pipelines/bench_batch.py [--trials 200] [--serial 10] [--workers
 [--only PART]`` (parts: ``batch`` = 1-5, ``help`` = 6, ``scaling`` = 7; default all)
 
 1. Two distinct synthetic trials (two subjects, speeds, cadences; ``--cycles`` gait cycles each, 3 by
-   default: about 3.6 s of walking, 50: about a minute) from the synthetic gait lab, written as C3D,
+   default: about 3.6 s of walking; the synthetic gait lab allows up to 20, about 24 s), written as C3D,
    and ``gaitdyn moments`` on each (the references).
 2. ``--trials`` copies of them under different subject ids and two conditions (a manifest).
 3. Like for like: the serial job and the cluster do the same work, :func:`process_trial` on every
@@ -156,7 +156,7 @@ def main() -> None:
     ap.add_argument("--trials", type=int, default=200)
     ap.add_argument("--serial", type=int, default=10)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--cycles", type=int, default=3, help="gait cycles per synthetic trial (50: about a minute)")
+    ap.add_argument("--cycles", type=int, default=3, help="gait cycles per synthetic trial (1-20; 20: about 24 s)")
     ap.add_argument("--long", type=float, default=60.0, help="minutes of the long trial")
     ap.add_argument("--out", type=Path, default=None, help="work folder (default a temporary one)")
     ap.add_argument("--only", choices=("batch", "help", "scaling"), action="append", help="run only these parts")

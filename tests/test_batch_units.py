@@ -115,3 +115,19 @@ def test_plate_cover_agrees_with_the_scan():
             scan = any(clean and time[i] <= start + 0.03 and time[j] >= off - 0.03 for _, i, j, clean in contacts)
             assert covered(start, off) == scan
         assert not covered(1.0, None)
+
+
+def test_summary_of_a_longer_trial_is_json(tmp_path):
+    """Six strides, not three: the on-plate cycle counts stay Python ints (a numpy int64 is not JSON)."""
+    import json
+
+    from gaitdyn.batch.tables import trial_summary
+    from gaitdyn.datasets import generate_trial, write_trial
+    from gaitdyn.moments.pipeline import compute_moments
+
+    result = compute_moments(write_trial(generate_trial(n_cycles=6), tmp_path)["c3d"])
+    row = json.loads(json.dumps(trial_summary(result)))
+    for k in "rl":
+        on_plate = [c for c in result.cycles_of({"r": "Right", "l": "Left"}[k]) if c.on_plate]
+        assert row[f"cycles_on_plate_{k}"] == len(on_plate) >= 1
+        assert row[f"cycles_{k}"] >= 5

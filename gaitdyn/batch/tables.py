@@ -86,7 +86,7 @@ def trial_summary(result, curves=None) -> dict:
         k = side.code
         stance = [100.0 * (off - t0) / (t1 - t0) for t0, t1, off, _ in rows if off is not None]
         row[f"cycles_{k}"] = len(rows)
-        row[f"cycles_on_plate_{k}"] = sum(c[3] for c in rows)
+        row[f"cycles_on_plate_{k}"] = sum(bool(c[3]) for c in rows)  # numpy bools would sum to an int64
         row[f"stance_pct_{k}"] = float(np.mean(stance)) if stance else math.nan
     for column, sides in (adapter.curves(result) if curves is None else curves).items():
         if column.endswith("_moment_Nm_per_kg"):
