@@ -28,8 +28,10 @@ from gaitdyn.batch import adapter
 PERCENT = np.arange(101, dtype=np.int16)
 
 
-def trial_table(result):
+def trial_table(result, curves=None):
     """One trial's long table: ``side, cycle, percent, variable, value`` (pyarrow.Table).
+
+    ``curves``: the result's :func:`gaitdyn.batch.adapter.curves`, when computed already.
 
     Examples
     --------
@@ -42,7 +44,7 @@ def trial_table(result):
     cycles = adapter.cycles(result)
     parts = {"side": [], "cycle": [], "variable": [], "value": []}
     variables: list[str] = []
-    for column, sides in adapter.curves(result).items():
+    for column, sides in (adapter.curves(result) if curves is None else curves).items():
         k, variable = adapter.split_column(column)
         for side_name, arr in sides.items():
             all_cycles = cycles[side_name]
@@ -68,8 +70,11 @@ def trial_table(result):
     })
 
 
-def trial_summary(result) -> dict:
-    """One trial's summary row (see the module docstring): speed, cadence, stance %, peak moments."""
+def trial_summary(result, curves=None) -> dict:
+    """One trial's summary row (see the module docstring): speed, cadence, stance %, peak moments.
+
+    ``curves``: the result's :func:`gaitdyn.batch.adapter.curves`, when computed already.
+    """
     cycles = adapter.cycles(result)
     time = np.asarray(result.time, float)
     hips = [result.landmarks[s]["hip"][:, 0] for s in ("Right", "Left") if s in result.landmarks]
@@ -81,9 +86,9 @@ def trial_summary(result) -> dict:
         k = side.code
         stance = [100.0 * (off - t0) / (t1 - t0) for t0, t1, off, _ in rows if off is not None]
         row[f"cycles_{k}"] = len(rows)
-        row[f"cycles_on_plate_{k}"] = sum(c[3] for c in rows)
+        row[f"cycles_on_plate_{k}"] = sum(bool(c[3]) for c in rows)  # numpy bools would sum to an int64
         row[f"stance_pct_{k}"] = float(np.mean(stance)) if stance else math.nan
-    for column, sides in adapter.curves(result).items():
+    for column, sides in (adapter.curves(result) if curves is None else curves).items():
         if column.endswith("_moment_Nm_per_kg"):
             (arr,) = sides.values()
             row[f"peak_{column}"] = float(arr.mean(axis=0).max())
@@ -127,23 +132,32 @@ def group_table(means):
 
 
 def group_curves(means, suffix: str) -> dict[str, dict[str, np.ndarray]]:
-    """``{"<variable> (<side>)": {condition: (n_trials, 101)}}`` of the variables ending in ``suffix``."""
+    """``{"<variable> (<side>)": {condition: (n_trials, 101)}}`` of the variables ending in ``suffix``.
+
+    Panels come by variable, then right before left; conditions and trials in sorted order.
+    """
     import pyarrow.compute as pc
 
     from gaitdyn.conventions import Side
 
     out: dict[str, dict[str, np.ndarray]] = {}
     means = means.filter(pc.ends_with(means["variable"], suffix))
-    rows = means.sort_by([("variable", "ascending"), ("side", "descending"), ("condition", "ascending"),
-                          ("trial", "ascending"), ("percent", "ascending")]).to_pydict()
-    curves: dict[tuple[str, str, str], dict[str, list]] = {}
-    for variable, side, condition, trial, value in zip(rows["variable"], rows["side"], rows["condition"],
-                                                       rows["trial"], rows["value"], strict=True):
-        if variable.endswith(suffix):
-            curves.setdefault((variable, side, condition), {}).setdefault(trial, []).append(value)
-    for (variable, side, condition), per_trial in curves.items():
+    if not means.num_rows:
+        return out
+    means = means.sort_by([("variable", "ascending"), ("side", "descending"), ("condition", "ascending"),
+                           ("trial", "ascending"), ("percent", "ascending")]).combine_chunks()
+    codes, labels = {}, {}
+    for k in ("variable", "side", "condition", "trial"):
+        encoded = pc.dictionary_encode(means[k].chunk(0))
+        codes[k], labels[k] = encoded.indices.to_numpy(), encoded.dictionary.to_pylist()
+    values = means["value"].to_numpy()
+    key = np.stack([codes["variable"], codes["side"], codes["condition"]])
+    starts = np.flatnonzero(np.r_[True, np.any(key[:, 1:] != key[:, :-1], axis=0)])
+    for s, e in zip(starts, np.r_[starts[1:], len(values)], strict=True):
+        variable, side, condition = (labels[k][codes[k][s]] for k in ("variable", "side", "condition"))
+        n_trials = 1 + np.count_nonzero(np.diff(codes["trial"][s:e]))  # each trial's rows are contiguous
         panel = f"{variable.removesuffix(suffix).replace('_', ' ')} ({Side.parse(side).value.lower()})"
-        out.setdefault(panel, {})[condition] = np.array(list(per_trial.values()))
+        out.setdefault(panel, {})[condition] = values[s:e].reshape(n_trials, -1)
     return out
 
 
