@@ -3,7 +3,7 @@
 Usage: ``python pipelines/bench_batch.py [--trials 200] [--serial 10] [--workers 2] [--cycles 3] [--out DIR]
 [--only PART]`` (parts: ``batch`` = 1-5, ``help`` = 6, ``scaling`` = 7; default all)
 
-1. Two distinct synthetic trials (two subjects, speeds, cadences; ``--cycles`` gait cycles each, 3 by
+1. Two distinct synthetic trials (two subjects and speeds; ``--cycles`` gait cycles each, 3 by
    default: about 3.6 s of walking; the synthetic gait lab allows up to 20, about 24 s), written as C3D,
    and ``gaitdyn moments`` on each (the references).
 2. ``--trials`` copies of them under different subject ids and two conditions (a manifest).
@@ -43,7 +43,8 @@ import tempfile
 import time
 from pathlib import Path
 
-SUBJECTS = {"tall": (1.80, 72.6, 1.20, 100.0, 0), "short": (1.70, 65.0, 1.10, 96.0, 1)}
+#: (height m, mass kg, speed m/s, noise seed): the built-in subject and one whose gait is solved here.
+SUBJECTS = {"tall": (1.80, 72.6, 1.30, 0), "short": (1.70, 65.0, 1.10, 1)}
 
 
 def repeated(trial, minutes: float):
@@ -140,10 +141,10 @@ def make_distinct(args, root: Path, references: bool) -> dict[str, Path]:
     distinct = {}
     for sub in ("gen", "ref"):
         (root / sub).mkdir(exist_ok=True)
-    for name, (h, m, speed, cadence, seed) in SUBJECTS.items():
+    for name, (h, m, speed, seed) in SUBJECTS.items():
         c3d = root / "gen" / f"{name}_{args.cycles}" / "synthetic_walk.c3d"
         if not c3d.exists():
-            write_trial(generate_trial(h, m, speed=speed, cadence=cadence, seed=seed, n_cycles=args.cycles),
+            write_trial(generate_trial(h, m, speed=speed, seed=seed, n_cycles=args.cycles),
                         c3d.parent)
         distinct[name] = c3d
         if references:
