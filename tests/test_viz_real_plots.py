@@ -53,8 +53,9 @@ def test_moment_and_angle_curves_over_the_cycle(vicon_outputs):
     assert len(fig.axes) == len(moments) == 3  # hip, knee, ankle of the foot on the plate
     for ax in fig.axes:
         assert ax.get_xlabel() == "Gait cycle (%)" and "N·m/kg" in ax.get_ylabel()
-        (line,) = ax.get_lines()
-        assert len(line.get_xdata()) == 101
+        labels = [ln.get_label() for ln in ax.get_lines()]
+        assert labels[0] == "normative" and len(labels) == 2  # the shipped band's mean, then the subject's side
+        assert len(ax.get_lines()[1].get_xdata()) == 101
     angles = {k: v for k, v in curves.items() if k.endswith("_deg")}
     fig = plot_joint_angles(angles)
     assert all("deg" in ax.get_ylabel() for ax in fig.axes)
