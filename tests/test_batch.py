@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+from conftest import shared_path
 
 from gaitdyn.cli import main
 from gaitdyn.datasets import generate_trial, write_trial
@@ -41,6 +42,7 @@ def lab(tmp_path_factory, synthetic_trial, synthetic_files):
     root = tmp_path_factory.mktemp("batch")
     (root / "ref").mkdir()
     h, m, speed, seed = SUBJECTS["short"]
+    shared_path("data", "winter", "WinterTableA1.txt")  # "short"'s gait is solved: it tracks Winter's stride
     short = generate_trial(h, m, speed=speed, seed=seed)
     truth = {"tall": synthetic_trial, "short": short}
     distinct = {"tall": synthetic_files["c3d"], "short": write_trial(short, root / "short")["c3d"]}
