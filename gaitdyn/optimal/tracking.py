@@ -200,16 +200,17 @@ def solution_guess(problem: HalfStride, solution: WalkingSolution, speed: float,
     """
     if solution.nodes.s.shape[1] != problem.ns:
         raise ModelError(f"a warm start needs {problem.ns} coordinates, the solution has {solution.nodes.s.shape[1]}")
-    n = solution.resample(1, (problem.n_nodes - 1) / solution.duration)  # its half stride on this problem's nodes
-    n = type(n)(*(x[:problem.n_nodes] if isinstance(x, np.ndarray) else x for x in vars(n).values()))
+    n = problem.n_nodes
+    half = solution.resample(1, (n - 1) / solution.duration)  # its half stride on this problem's nodes
     k = solution.duration / duration  # time scale: rates x k, accelerations x k^2
-    s, sd, sdd = n.s.copy(), n.sd * k, n.sdd * k**2
+    s, sd, sdd = half.s[:n].copy(), half.sd[:n] * k, half.sdd[:n] * k**2
     advance = speed * duration / s[-1, 0]
     s[:, 0] *= advance
     sd[:, 0] *= advance
     sdd[:, 0] *= advance
     y = pelvis_height(problem, s)
-    s[:, 1], sd[:, 1], sdd[:, 1] = y, n.sd[:, 1] * k * (y.mean() / n.s[:, 1].mean()), n.sdd[:, 1] * k**2
+    sd[:, 1] *= y.mean() / s[:, 1].mean()
+    s[:, 1] = y
     return s, sd, sdd, duration
 
 
