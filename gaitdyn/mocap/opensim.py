@@ -249,7 +249,7 @@ def _trc_header(path: Path, keys_line: str, values_line: str) -> dict:
 
 def _trc_rows(path: Path, lines: list[str], ncol: int) -> np.ndarray:
     """The data lines (from line 6, blank ones skipped) as floats, shape (N, ncol); blank fields NaN."""
-    rows = []
+    rows, numbers = [], []
     for number, line in enumerate(lines, start=6):
         if not line.strip():
             continue
@@ -260,15 +260,16 @@ def _trc_rows(path: Path, lines: list[str], ncol: int) -> np.ndarray:
             raise FileFormatError(f"{path}: line {number} has {len(fields)} fields, expected {ncol} "
                                   f"(frame, time and X, Y, Z of each labelled marker)")
         rows.append([f.strip() or "nan" for f in fields])
+        numbers.append(number)
     try:
         return np.array(rows, dtype=float).reshape(len(rows), ncol)
     except ValueError:
-        for number, row in enumerate(rows, start=1):
+        for number, row in zip(numbers, rows, strict=True):
             for text in row:
                 try:
                     float(text)
                 except ValueError:
-                    raise FileFormatError(f"{path}: data row {number}: {text[:20]!r} is not a number") from None
+                    raise FileFormatError(f"{path}: line {number}: {text[:20]!r} is not a number") from None
         raise
 
 
