@@ -57,8 +57,16 @@ def repeated(trial, minutes: float):
     def tile(a):
         return np.concatenate([a] * reps)
 
+    span = n / trial.point_rate  # one repetition's duration, s
+
+    def fine(p):  # the force at its own rate, repeated on the same clock
+        if p.fine_time is None:
+            return {}
+        t = np.concatenate([p.fine_time + k * span for k in range(reps)])
+        return dict(fine_time=t, fine_vertical=tile(p.fine_vertical))
+
     plates = [dataclasses.replace(p, force=tile(p.force), moment=tile(p.moment), free_moment=tile(p.free_moment),
-                                  cop=tile(p.cop)) for p in trial.forceplates]
+                                  cop=tile(p.cop), **fine(p)) for p in trial.forceplates]
     return dataclasses.replace(trial, markers={k: tile(v) for k, v in trial.markers.items()},
                                time=trial.time[0] + np.arange(n * reps) / trial.point_rate, forceplates=plates,
                                analogs={}, events=[], model_outputs={})

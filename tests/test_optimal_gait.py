@@ -47,7 +47,7 @@ def test_rnea_reproduces_the_solution_torques_at_the_nodes(tracking):
 
 
 @pytest.mark.xfail(strict=True, reason="trapezoidal collocation at 40 nodes (h = 13 ms) does not resolve the "
-                   "stiff contact mode of the light foot (period ~20 ms): measured 35 deg off the solution after 0.2 s "
+                   "stiff contact mode of the light foot (period ~20 ms): measured 36 deg off the solution after 0.2 s "
                    "(158 deg before the double-support and torque-rate terms)")
 def test_aba_forward_simulation_follows_the_solution_for_0_2_s(tracking):
     sim = forward_simulation(tracking, 0.2)

@@ -110,8 +110,12 @@ def _events(params) -> list[Event]:
     return sorted(events, key=lambda e: e.time)
 
 
-def _plate(w, markers_mean, ratio, n_frames, threshold, path):
-    """A :class:`ForcePlate` at the point rate from a plate's analog-rate wrench (on the plate)."""
+def _plate(w, markers_mean, ratio, n_frames, threshold, path, start, rate):
+    """A :class:`ForcePlate` at the point rate from a plate's analog-rate wrench (on the plate).
+
+    ``start`` is the first point frame's time (s), that of the first analog sample; ``rate`` the
+    point rate (Hz).
+    """
     force = resample_to_points(w.force, ratio)[:n_frames]
     moment = resample_to_points(w.moment, ratio)[:n_frames]
     _check_plate(force, w, threshold, path)
@@ -120,11 +124,14 @@ def _plate(w, markers_mean, ratio, n_frames, threshold, path):
         n = -n  # the body is above the plate
     fn = force @ n
     loaded = np.abs(fn) > threshold
+    fine = w.force @ n
     if loaded.any() and np.mean(fn[loaded]) < 0:  # the plate measured the force on itself
-        force, moment, fn = -force, -moment, -fn
+        force, moment, fn, fine = -force, -moment, -fn, -fine
     cop, free = centre_of_pressure(force, moment, centre, n, threshold)
     moment = moment + np.cross(centre, force)  # about the lab origin
-    return ForcePlate(force, moment, free, cop, w.corners, w.origin, w.type, threshold)
+    fine_time = start + np.arange(len(fine)) / (ratio * rate)
+    return ForcePlate(force, moment, free, cop, w.corners, w.origin, w.type, threshold,
+                      fine_time=fine_time, fine_vertical=fine)
 
 
 def _check_plate(force, w, threshold, path) -> None:
@@ -180,11 +187,12 @@ def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
     analogs, analog_units, analog_rate = _analogs(params, analog_values)
     ratio = analog_rate / rate if analog_rate else 1
     mean_pos = _mean_position(markers)
-    plates = [_plate(w, mean_pos, ratio, n, cop_threshold, path)
+    start = (first - 1) / rate
+    plates = [_plate(w, mean_pos, ratio, n, cop_threshold, path, start, rate)
               for w in plate_wrenches(params, analog_values, source=path)]
     mass, height = _subject(params)
     return Trial(
-        markers=markers, point_rate=rate, time=(first - 1 + np.arange(n)) / rate, analogs=analogs,
+        markers=markers, point_rate=rate, time=start + np.arange(n) / rate, analogs=analogs,
         analog_rate=analog_rate, forceplates=plates, events=_events(params), subject_mass=mass,
         subject_height=height, source=path, lab_to_isb=None, analog_units=analog_units, model_outputs=outputs,
         model_output_units=output_units, parameters=_processing(params),

@@ -31,11 +31,12 @@ def _crossings(t, f, threshold):
 def plate_events(trial, *, threshold=20.0, feet=None, min_contact=0.1):
     """Foot strikes and foot offs where a plate's vertical force crosses ``threshold`` (N).
 
-    Contacts already running at the first frame, or still running at the last, give only the
-    event that is seen. The foot is the side whose ``feet`` marker (default a foot marker of the
-    detected marker set, :func:`~gaitdyn.mocap.markersets.foot_labels`) is nearest the mean
-    centre of pressure during the contact; 'General' when no
-    foot marker is available.
+    The crossings are timed on the plate's raw force at its own rate where the reader kept it
+    (:attr:`ForcePlate.fine_vertical`), else on the point-rate force. Contacts already running at
+    the first frame, or still running at the last, give only the event that is seen. The foot is
+    the side whose ``feet`` marker (default a foot marker of the detected marker set,
+    :func:`~gaitdyn.mocap.markersets.foot_labels`) is nearest the mean centre of pressure during
+    the contact; 'General' when no foot marker is available.
 
     Parameters
     ----------
@@ -65,9 +66,9 @@ def plate_events(trial, *, threshold=20.0, feet=None, min_contact=0.1):
     t = trial.time
     events = []
     for p in trial.forceplates:
-        fz = p.vertical_force
+        tf, fz = (t, p.vertical_force) if p.fine_vertical is None else (p.fine_time, p.fine_vertical)
         fz = np.where(np.isfinite(fz), fz, 0.0)
-        ups, downs = _crossings(t, fz, threshold)
+        ups, downs = _crossings(tf, fz, threshold)
         if fz[0] > threshold:
             ups = np.concatenate([[-np.inf], ups])
         if fz[-1] > threshold:

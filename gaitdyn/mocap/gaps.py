@@ -190,14 +190,18 @@ def trim_to_valid(trial, /, labels):
         raise GapTooLongError(f"markers {list(labels)} are never all visible in the same frame")
     idx = np.flatnonzero(ok)
     a, b = idx[0], idx[-1] + 1
-    plates = [
-        dataclasses.replace(p, force=p.force[a:b], moment=p.moment[a:b],
-                            free_moment=p.free_moment[a:b], cop=p.cop[a:b])
-        for p in trial.forceplates
-    ]
+    t0, t1 = trial.time[a], trial.time[b - 1]
+    half = 0.5 / trial.point_rate
+    plates = []
+    for p in trial.forceplates:
+        fine = {}
+        if p.fine_time is not None:  # the samples of the kept frames' periods
+            keep = (p.fine_time >= t0 - half) & (p.fine_time < t1 + half)
+            fine = dict(fine_time=p.fine_time[keep], fine_vertical=p.fine_vertical[keep])
+        plates.append(dataclasses.replace(p, force=p.force[a:b], moment=p.moment[a:b],
+                                          free_moment=p.free_moment[a:b], cop=p.cop[a:b], **fine))
     ratio = (trial.analog_rate or trial.point_rate) / trial.point_rate
     ra, rb = int(round(a * ratio)), int(round(b * ratio))
-    t0, t1 = trial.time[a], trial.time[b - 1]
     return dataclasses.replace(
         trial,
         markers={k: v[a:b] for k, v in trial.markers.items()},

@@ -216,6 +216,7 @@ def read_trc_grf(trc, grf, *, loads=None, cutoff=None, cop_threshold: float = 20
     for g in ground_forces(grf, loads=loads):
         f, m, cop, free, threshold = _sampled(g, time, cutoff, cop_threshold)
         plates.append(ForcePlate(f, m, free, cop, np.full((4, 3), np.nan), np.zeros(3), 0, threshold,
-                                 side=g.side, filtered_hz=cutoff))
+                                 side=g.side, filtered_hz=cutoff, fine_time=g.time,
+                                 fine_vertical=np.nan_to_num(g.force[:, 1])))
     return Trial(markers=markers, point_rate=rate, time=time, forceplates=plates, source=Path(trc),
                  lab_to_isb=np.eye(3))

@@ -111,6 +111,12 @@ class ForcePlate:
     filtered_hz : float or None
         The low-pass cutoff (Hz) the reader already applied at the force's own rate, by the
         contact rule of :mod:`gaitdyn.mocap.plate_filter`; None: raw.
+    fine_time, fine_vertical : ndarray, shape (M,), or None
+        The raw (unfiltered) vertical force (N, positive when loaded) at the force's own rate
+        (the analog rate of a C3D, the rate of an OpenSim force file) and its times (s, the
+        trial's clock): :func:`gaitdyn.mocap.events.plate_events` times strikes and offs on it.
+        At the point rate a heel strike's steep rise puts the 20 N crossing 3-6 ms early (the
+        crossing interpolated between samples 10 ms apart on a convex rise). None: not kept.
     """
 
     force: np.ndarray
@@ -123,6 +129,8 @@ class ForcePlate:
     cop_threshold: float = 20.0
     side: str | None = None
     filtered_hz: float | None = None
+    fine_time: np.ndarray | None = None
+    fine_vertical: np.ndarray | None = None
 
     @property
     def centre(self) -> np.ndarray:

@@ -15,7 +15,12 @@ The problem
     within the model's limits (Pinocchio's ``lowerPositionLimit`` / ``upperPositionLimit``) and the
 root segment within :data:`ROOT_TILT` of upright.
 
-The solver is IPOPT with MUMPS through :class:`casadi.Opti`, the whole graph expanded to SX.
+The solver is IPOPT with MUMPS through :class:`casadi.Opti`, the whole graph expanded to SX, with
+the adaptive barrier parameter chosen by Mehrotra's probing heuristic. IPOPT's default oracle (the
+quality function) took 253-365 iterations on the tracking problem, a count that changed with the
+BLAS thread count, and most of each iteration's time; probing takes 119 with either, to a lower
+optimum (``pipelines/bench_optimal.py``). The monotone strategy takes 107, to a worse optimum
+whose fore-aft force crosses zero three times in stance.
 
 Examples
 --------
@@ -219,7 +224,7 @@ class Collocation:
         opts = {"expand": True, "print_time": verbose,
                 "ipopt": {"print_level": 5 if verbose else 0, "sb": "yes", "max_iter": max_iter, "tol": 1e-8,
                           "constr_viol_tol": 1e-10, "linear_solver": "mumps", "mu_strategy": "adaptive",
-                          "nlp_scaling_method": "gradient-based"}}
+                          "mu_oracle": "probing", "nlp_scaling_method": "gradient-based"}}
         opti.solver("ipopt", opts)
         t0 = time.perf_counter()
         try:
