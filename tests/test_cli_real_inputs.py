@@ -25,7 +25,7 @@ def test_trc_with_its_force_file_and_external_loads(tmp_path, capsys):
     assert "static calibration (opensim)" in out and "R.MKnee" in out
     assert "Right: 1 gait cycle(s), 1 with the stance on a plate" in out
     rows = (tmp_path / "out" / "cycle_list.csv").read_text().splitlines()
-    assert rows[0] == "side,start_s,end_s,foot_off_s,stance_on_plate,in_means" and len(rows) == 3
+    assert rows[0] == "side,start_s,end_s,foot_off_s,stance_on_plate,in_means,kinetics_until_s" and len(rows) == 3
 
 
 def test_options_that_do_not_apply_are_refused(tmp_path, capsys):

@@ -23,7 +23,8 @@ def test_unfiltered_pipeline_recovers_the_noise_free_truth(tmp_path):
     assert len(errors) == 6 and max(errors.values()) < 1.5
 
 
-@pytest.mark.xfail(strict=True, reason="measured at 6 Hz: hip 7.5, knee 7.9, ankle 2.3 % RMS of peak (left; right 4.4, 6.6, 2.3), at heel strike "
+@pytest.mark.xfail(strict=True, reason="measured at 6 Hz: hip 5.0, knee 7.3, ankle 2.3 % RMS of peak "
+                   "(left; right 4.4, 6.6, 2.3), at heel strike "
                    "and toe-off, where the trial's truth has the sharp transients of its 40-node solution")
 def test_default_filtering_recovers_the_truth_to_3_percent(written):
     errors = recovery_errors(gd.compute_moments(written["c3d"]), read_truth(written["truth"]))
@@ -32,16 +33,18 @@ def test_default_filtering_recovers_the_truth_to_3_percent(written):
 
 
 def _sd_ratios(result, suffix):
-    """max/min over the sides of the mean (over 0-100 %) SD band of each variable ending in ``suffix``."""
+    """max/min over the sides of the mean (over the percents where it is defined) SD band of each
+    variable ending in ``suffix`` (kinetic curves are NaN after a cycle's ``kinetics_until``)."""
     import numpy as np
 
+    from gaitdyn.mocap.events import nan_mean_sd
     from gaitdyn.moments.outputs import cycle_curves
 
     sd = {}
     for name, sides in cycle_curves(result).items():
         if name.endswith(suffix):
             for side, rows in sides.items():
-                sd.setdefault(name.replace(f"_{side.code}_", "_"), {})[side.code] = np.std(rows, axis=0, ddof=1).mean()
+                sd.setdefault(name.replace(f"_{side.code}_", "_"), {})[side.code] = np.nanmean(nan_mean_sd(rows)[1])
     return {k: max(v.values()) / min(v.values()) for k, v in sd.items()}
 
 
@@ -61,16 +64,37 @@ def test_left_and_right_angle_sd_bands_agree_and_on_plate_cycles_are_on_plates(s
                    for s, t0, t1 in plates), c
 
 
-@pytest.mark.xfail(strict=True, reason="measured: knee 2.35, hip 1.94, ankle 1.81. Over 0-94 % of the cycle the "
-                   "sides agree (1.09-1.13); the left's SD is in its last 5 % (hip 0.21 N m/kg), where one left cycle "
-                   "ends at a strike on a plate and the other at one off the plates: the 6 Hz filter spreads a "
-                   "plate's load ~50 ms before its strike, as it spreads the strike's deceleration in the markers, "
-                   "and a strike off the plates has the second without the first")
 def test_left_and_right_moment_sd_bands_agree(written):
     """Issue 15: the demo trial's left and right SD bands of the joint moments within a factor of 2."""
     ratios = _sd_ratios(gd.compute_moments(written["c3d"]), "_moment_Nm_per_kg")
     print("left/right SD ratios of the moments:", {k: round(v, 2) for k, v in ratios.items()})
     assert len(ratios) == 3 and max(ratios.values()) <= 2.0
+
+
+def test_kinetics_end_before_a_strike_off_the_plates(synthetic_trial, written):
+    """A kinetic cycle whose next strike lands off the plates (by the gait lab's plate list) ends its
+    kinetics 1 / (2 x 6 Hz) before it, says so, and its curves are NaN there; the others run to the end.
+    Without this the left SD bands of the demo were 1.8-2.3x the right, from their last 5 % alone: a
+    strike off the plates has the filtered markers' deceleration without the filtered load."""
+    import numpy as np
+
+    from gaitdyn.moments.outputs import cycle_curves
+
+    result = gd.compute_moments(written["c3d"])
+    strikes = [(p["side"], p["strike_time"]) for p in synthetic_trial.plates]
+    kinetic = [c for c in result.cycles if c.on_plate]
+    off_next = [c for c in kinetic if not any(s == c.side.code and abs(c.end - t) < 0.03 for s, t in strikes)]
+    assert len(off_next) >= 1 and len(kinetic) - len(off_next) >= 3
+    for c in kinetic:
+        expected = c.end - 1 / 12 if c in off_next else None
+        assert c.kinetic_end == (pytest.approx(expected, abs=1e-12) if expected else None), c
+    for c in off_next:
+        assert any(f"cycle {c.start:.2f}-{c.end:.2f} s: its next strike is off the plates" in n for n in result.notes)
+        (rows,) = cycle_curves(result)[f"hip_{c.side.code}_extension_moment_Nm_per_kg"].values()
+        last = rows[[k for k in kinetic if k.side is c.side].index(c)]
+        pct = np.linspace(0, 100, 101)
+        assert np.isnan(last[pct > 100 * (1 - 1 / 12 / c.duration) + 1e-9]).all()
+        assert np.isfinite(last[pct < 100 * (1 - 1 / 12 / c.duration) - 1]).all()
 
 
 def test_plate_events_are_the_gait_labs_to_a_millisecond(synthetic_trial, written):

@@ -4,7 +4,8 @@
     ``trial, subject, condition, side`` (``r``/``l``), ``cycle`` (1, 2, ... per side, in time
     order), ``percent`` (0-100 of the gait cycle), ``variable`` (the ``moments.csv`` column without
     its side: ``knee_extension_moment_Nm_per_kg``), ``value`` (in the variable's unit). Kinematic
-    variables come over every cycle, kinetic ones over the cycles whose stance lies on a plate.
+    variables come over every cycle, kinetic ones over the cycles whose stance lies on a plate
+    (null after a cycle's ``kinetics_until``: its next strike off the plates).
 ``summary.csv``
     per trial: ``speed_m_s`` (the mid-hip's mean forward speed: least-squares slope of its X),
     ``cadence_steps_min`` (120 / the mean stride time), ``stance_pct_<side>`` (foot strike to
@@ -24,6 +25,7 @@ import math
 import numpy as np
 
 from gaitdyn.batch import adapter
+from gaitdyn.mocap.events import nan_mean_sd
 
 PERCENT = np.arange(101, dtype=np.int16)
 
@@ -66,7 +68,7 @@ def trial_table(result, curves=None):
         "cycle": np.concatenate(parts["cycle"]),
         "percent": np.tile(PERCENT, n // len(PERCENT)),
         "variable": pa.DictionaryArray.from_arrays(np.concatenate(parts["variable"]), variables),
-        "value": np.concatenate(parts["value"]),
+        "value": pa.array(np.concatenate(parts["value"]), from_pandas=True),  # NaN (no kinetics there): null
     })
 
 
@@ -91,7 +93,7 @@ def trial_summary(result, curves=None) -> dict:
     for column, sides in (adapter.curves(result) if curves is None else curves).items():
         if column.endswith("_moment_Nm_per_kg"):
             (arr,) = sides.values()
-            row[f"peak_{column}"] = float(arr.mean(axis=0).max())
+            row[f"peak_{column}"] = float(np.nanmax(nan_mean_sd(arr)[0]))
     return row
 
 

@@ -32,8 +32,9 @@ def recovery_errors(result, truth: dict) -> dict[str, float]:
     """RMS error of each recovered joint moment, in % of the true peak, worst cycle per joint.
 
     Over every gait cycle of ``result`` (a :class:`~gaitdyn.moments.pipeline.MomentsResult`)
-    whose stance is on a plate, the recovered ``<joint>_<side>_<direction>_moment_Nm`` is compared
-    with the truth's ``<joint>_<side>_tau_Nm`` (sign-matched, interpolated to the result's time):
+    whose stance is on a plate, up to its ``kinetics_until``, the recovered
+    ``<joint>_<side>_<direction>_moment_Nm`` is compared with the truth's ``<joint>_<side>_tau_Nm``
+    (sign-matched, interpolated to the result's time):
     ``100 * rms(recovered - true) / max|true|``.
 
     Returns
@@ -44,7 +45,7 @@ def recovery_errors(result, truth: dict) -> dict[str, float]:
     out: dict[str, float] = {}
     for cyc in result.cycles:
         if cyc.on_plate:
-            k, sel = cyc.side.code, cyc.mask(result.time)
+            k, sel = cyc.side.code, cyc.mask(result.time) & (result.time <= cyc.kinetics_until)
             for joint, (_, sign) in MOMENT_SIGNS.items():
                 true = sign * np.interp(result.time[sel], truth["time_s"], truth[f"{joint}_{k}_tau_Nm"])
                 est = result.moment(joint, cyc.side)[sel]

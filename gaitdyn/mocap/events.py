@@ -9,7 +9,7 @@ from gaitdyn.mocap import markersets
 from gaitdyn.mocap.trial import Event
 
 __all__ = ["plate_events", "zeni_events", "unmatched", "gait_cycles", "stride_outliers", "normalise_cycle",
-           "cycles_mean_sd"]
+           "cycles_mean_sd", "nan_mean_sd"]
 
 #: A cycle whose duration is off the trial's median stride by more than this fraction is flagged.
 STRIDE_TOLERANCE = 0.10
@@ -292,3 +292,21 @@ def cycles_mean_sd(time, x, /, cycles, *, n=101):
     stack = np.stack([normalise_cycle(time, x, a, b, n=n) for a, b in cycles])
     sd = stack.std(axis=0, ddof=1) if len(stack) > 1 else np.zeros_like(stack[0])
     return stack.mean(axis=0), sd, stack
+
+
+def nan_mean_sd(data) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and SD (ddof 1) over the rows (cycles), ignoring NaN; NaN where too few values (no warning).
+
+    Examples
+    --------
+    >>> m, s = nan_mean_sd(np.array([[1.0, 2.0, np.nan], [3.0, np.nan, np.nan]]))
+    >>> m.tolist(), [round(float(v), 4) if np.isfinite(v) else None for v in s]
+    ([2.0, 2.0, nan], [1.4142, None, None])
+    """
+    data = np.asarray(data, float)
+    finite = np.isfinite(data)
+    count = finite.sum(axis=0)
+    filled = np.where(finite, data, 0.0)
+    mean = np.where(count > 0, filled.sum(axis=0) / np.maximum(count, 1), np.nan)
+    squares = np.where(finite, (data - mean) ** 2, 0.0).sum(axis=0)
+    return mean, np.where(count > 1, np.sqrt(squares / np.maximum(count - 1, 1)), np.nan)

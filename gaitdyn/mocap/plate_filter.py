@@ -25,10 +25,25 @@ import numpy as np
 
 from gaitdyn.processing.filters import butter
 
-__all__ = ["FLOOR_FRACTION", "filter_wrench"]
+__all__ = ["FLOOR_FRACTION", "filter_wrench", "response_time"]
 
 #: The filtered load is applied where its normal force exceeds this fraction of the threshold.
 FLOOR_FRACTION = 0.05
+
+
+def response_time(cutoff: float | None) -> float:
+    """How long before a strike the filtered load of a contact may rise, s: ``1 / (2 cutoff)``.
+
+    0 without a filter (``cutoff`` None). The markers' filter at the same cutoff spreads the
+    strike's deceleration over the same time, which the filtered load balances; where a foot
+    strikes off the plates, the moments of that leg over this time before its strike lack it.
+
+    Examples
+    --------
+    >>> round(response_time(6.0), 4), response_time(None)
+    (0.0833, 0.0)
+    """
+    return 0.0 if cutoff is None else 0.5 / float(cutoff)
 
 
 def filter_wrench(force, moment, normal, rate, cutoff, threshold):

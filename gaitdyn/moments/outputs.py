@@ -6,11 +6,13 @@ The output folder holds
     time (s) and every time series of :attr:`MomentsResult.columns` (names carry units and signs);
 ``cycles.csv``
     each variable over the gait cycle (0-100 %, 101 rows): mean and SD per side over the cycles
-    (moments and ground reactions only over the cycles whose stance lies on a plate; a cycle more
-    than 10 % off the median stride is left out);
+    (moments and ground reactions only over the cycles whose stance lies on a plate, and up to
+    their ``kinetics_until_s``; a cycle more than 10 % off the median stride is left out);
 ``cycle_list.csv``
     one row per gait cycle: side, start, end and foot off (s), whether its stance is on a plate
-    (``stance_on_plate``, 1/0: kinetics) and whether it enters the means (``in_means``);
+    (``stance_on_plate``, 1/0: kinetics), whether it enters the means (``in_means``) and until
+    when its kinetics hold (``kinetics_until_s``: the end, or earlier where its next strike is off
+    the plates, :attr:`~gaitdyn.moments.result.Cycle.kinetic_end`);
 ``moments.sto``
     the joint moments as OpenSim's inverse-dynamics output (``hip_flexion_r_moment``,
     ``knee_angle_r_moment``, ``ankle_angle_r_moment``: generalized forces of OpenSim's gait-model
@@ -39,7 +41,7 @@ import numpy as np
 from gaitdyn.conventions import OPENSIM_COORDINATES, Side, parse_column, parse_joint
 from gaitdyn.dynamics import q_to_segments
 from gaitdyn.io import atomic_write, output_dir
-from gaitdyn.mocap.events import normalise_cycle
+from gaitdyn.mocap.events import nan_mean_sd, normalise_cycle
 from gaitdyn.mocap.opensim import Table, write_sto
 from gaitdyn.moments.options import SETTINGS_FILE, write_settings
 from gaitdyn.trajectory import Trajectory
@@ -53,16 +55,29 @@ def _is_kinetic(name: str) -> bool:
     return col.subject in ("grf", "cop") or "moment" in col.quantity or col.quantity.startswith("reaction")
 
 
+def _kinetic_row(time, series, cycle) -> np.ndarray:
+    """A kinetic column over ``cycle``, NaN after its :attr:`~gaitdyn.moments.result.Cycle.kinetic_end`."""
+    row = normalise_cycle(time, series, cycle.start, cycle.end)
+    if cycle.kinetic_end is not None:
+        row[np.linspace(cycle.start, cycle.end, len(row)) > cycle.kinetic_end] = np.nan
+    return row
+
+
 def cycle_curves(result) -> dict[str, dict[str, np.ndarray]]:
-    """Each column over each of its side's cycles: ``{column: {side: (n_cycles, 101)}}``."""
+    """Each column over each of its side's cycles: ``{column: {side: (n_cycles, 101)}}``.
+
+    Kinetic columns (moments, reactions, ground loads) only over the cycles whose stance is on a
+    plate, and NaN after a cycle's ``kinetic_end`` (its next strike off the plates).
+    """
     out: dict[str, dict[str, np.ndarray]] = {}
     for name, series in result.columns.items():
         side = parse_column(name).side
         if side not in result.sides:
             continue
-        kinetic = _is_kinetic(name)
-        rows = [normalise_cycle(result.time, series, c.start, c.end) for c in result.cycles_of(side)
-                if c.stride_ok and (c.on_plate or not kinetic)]
+        if _is_kinetic(name):
+            rows = [_kinetic_row(result.time, series, c) for c in result.cycles_of(side) if c.stride_ok and c.on_plate]
+        else:
+            rows = [normalise_cycle(result.time, series, c.start, c.end) for c in result.cycles_of(side) if c.stride_ok]
         if rows:
             out.setdefault(name, {})[side] = np.array(rows)
     return out
@@ -125,7 +140,8 @@ def _cycles_table(curves) -> tuple[list[str], np.ndarray]:
     for name, sides in curves.items():
         (arr,) = sides.values()  # a column belongs to one side
         header += [f"{name}_mean", f"{name}_sd"]
-        cols += [arr.mean(axis=0), arr.std(axis=0, ddof=1) if len(arr) > 1 else np.zeros(101)]
+        mean, sd = nan_mean_sd(arr)
+        cols += [mean, sd if len(arr) > 1 else np.zeros(101)]
     return header, np.column_stack(cols)
 
 
@@ -141,10 +157,10 @@ def write_files(result, folder) -> dict[str, str]:
                np.column_stack([result.time] + [result.columns[n] for n in names]))
     _write_csv(folder / "cycles.csv", *_cycles_table(cycle_curves(result)))
     with atomic_write(folder / "cycle_list.csv") as fh:
-        fh.write("side,start_s,end_s,foot_off_s,stance_on_plate,in_means\n")
+        fh.write("side,start_s,end_s,foot_off_s,stance_on_plate,in_means,kinetics_until_s\n")
         for c in result.cycles:
             fh.write(f"{c.side.value},{c.start:.17g},{c.end:.17g},{'' if c.foot_off is None else f'{c.foot_off:.17g}'},"
-                     f"{int(c.on_plate)},{int(c.stride_ok)}\n")
+                     f"{int(c.on_plate)},{int(c.stride_ok)},{c.kinetics_until:.17g}\n")
     written = {"moments": "moments.csv", "cycles": "cycles.csv", "cycle_list": "cycle_list.csv",
                "sto": "moments.sto", "urdf": "model.urdf", "trajectory": "trajectory.npz"}
     write_sto(folder / "moments.sto", _moments_table(result))

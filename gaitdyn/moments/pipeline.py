@@ -59,7 +59,7 @@ from gaitdyn.mocap.events import gait_cycles, plate_events, stride_outliers, unm
 from gaitdyn.mocap.frames import apply_rotation, lab_to_isb
 from gaitdyn.mocap.kinematics import angle_from_vertical, joint_angles, segment_angles
 from gaitdyn.mocap.opensim import grf_from_table, read_sto
-from gaitdyn.mocap.plate_filter import filter_wrench
+from gaitdyn.mocap.plate_filter import filter_wrench, response_time
 from gaitdyn.mocap.readers import read_trial
 from gaitdyn.mocap.trial import Event, Trial, centre_of_pressure
 from gaitdyn.models import load, read_urdf
@@ -156,9 +156,14 @@ def _plate_cover(loads: FootLoads, time):
     return covered
 
 
-def _cycles(events, loads, time, sides, notes: list) -> tuple[Cycle, ...]:
-    """Every side's cycles; one more than 10 % off the median stride is flagged, with a note."""
+def _cycles(events, loads, time, sides, notes: list, cutoff) -> tuple[Cycle, ...]:
+    """Every side's cycles; one more than 10 % off the median stride is flagged, with a note.
+
+    A cycle on a plate whose next strike is off the plates has its kinetics end the filter's
+    response before that strike (:attr:`Cycle.kinetic_end`), with a note.
+    """
     out = []
+    lead = response_time(cutoff)
     for side in sides:
         try:
             cyc = gait_cycles(events, side.value)
@@ -166,10 +171,19 @@ def _cycles(events, loads, time, sides, notes: list) -> tuple[Cycle, ...]:
             continue
         offs = np.sort([e.time for e in events if e.label == "Foot Off" and e.context == side])
         covered = _plate_cover(loads[side], time)
+        starts = np.array(sorted(time[a] for _, a, _, ok in loads[side].contacts if ok))
         for t0, t1 in cyc:
             i = np.searchsorted(offs, t0, side="right")  # the first foot off after the strike, if before the next
             off = float(offs[i]) if i < len(offs) and offs[i] < t1 else None
-            out.append(Cycle(side, float(t0), float(t1), off, covered(t0, off)))
+            on = covered(t0, off)
+            end = None
+            # the next strike is on a plate when a clean contact starts by then (30 ms), its filtered load
+            # up to the filter's response earlier
+            if on and lead > 0 and not np.any((starts >= t1 - lead - 0.03) & (starts <= t1 + 0.03)):
+                end = float(t1) - lead
+                notes.append(f"{side.value} cycle {t0:.2f}-{t1:.2f} s: its next strike is off the plates, its "
+                             f"kinetics end {1000 * lead:.0f} ms before it ({end:.2f} s; the filter's response)")
+            out.append(Cycle(side, float(t0), float(t1), off, on, kinetic_end=end))
     flags = stride_outliers([(c.start, c.end) for c in out])
     if out:
         median = float(np.median([c.duration for c in out]))
@@ -420,7 +434,7 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
                **_ground_columns(loads, sides)}
     check_result_columns(trial.time, columns, "the force plates' calibration (FORCE_PLATFORM:CAL_MATRIX, "
                          "ANALOG:SCALE, OFFSET, GEN_SCALE) and the markers")
-    cycles = _cycles(events, loads, trial.time, sides, notes)
+    cycles = _cycles(events, loads, trial.time, sides, notes, options.cutoff)
     for s in sides:
         mine = [c for c in cycles if c.side is s]
         on = [f"{c.start:.2f}-{c.end:.2f} s" for c in mine if c.on_plate and c.stride_ok]

@@ -30,6 +30,12 @@ class Cycle:
         False when the cycle lasts more than 10 % off the trial's median stride
         (:func:`gaitdyn.mocap.events.stride_outliers`: a missed or misplaced event); such a
         cycle is left out of the means and SDs.
+    kinetic_end : float or None
+        s: the cycle's kinetics hold up to here. None: to its end. Where its next strike lands
+        off the plates, the filter's response before that strike
+        (:func:`gaitdyn.mocap.plate_filter.response_time`) earlier: over that time a measured
+        contact's filtered load would already act, and the filtered markers carry the strike's
+        deceleration either way. The kinetic curves are NaN after it.
     """
 
     side: Side
@@ -38,6 +44,12 @@ class Cycle:
     foot_off: float | None
     on_plate: bool
     stride_ok: bool = True
+    kinetic_end: float | None = None
+
+    @property
+    def kinetics_until(self) -> float:
+        """s: :attr:`kinetic_end`, or the end where the next strike is on a plate."""
+        return self.end if self.kinetic_end is None else self.kinetic_end
 
     @property
     def duration(self) -> float:

@@ -55,6 +55,7 @@ from matplotlib.figure import Figure
 from gaitdyn.conventions import side_of
 from gaitdyn.errors import FileFormatError, InputShapeError
 from gaitdyn.io import atomic_write
+from gaitdyn.mocap.events import nan_mean_sd
 
 #: Line colours per side (right red, left blue, as the models' legs).
 SIDE_COLOURS = {"r": "#c8372d", "l": "#2d5fc8", "right": "#c8372d", "left": "#2d5fc8"}
@@ -136,16 +137,6 @@ def _normative(value):
         return read_normative(value)
     percent, mean, sd = (np.asarray(v, float) for v in value)
     return percent, mean, sd
-
-
-def _nan_mean_sd(data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Mean and SD (ddof 1) over the rows, ignoring NaN; NaN where too few values (no warning)."""
-    finite = np.isfinite(data)
-    count = finite.sum(axis=0)
-    filled = np.where(finite, data, 0.0)
-    mean = np.where(count > 0, filled.sum(axis=0) / np.maximum(count, 1), np.nan)
-    squares = np.where(finite, (data - mean) ** 2, 0.0).sum(axis=0)
-    return mean, np.where(count > 1, np.sqrt(squares / np.maximum(count - 1, 1)), np.nan)
 
 
 def _unit(units, name: str) -> str:
@@ -235,7 +226,7 @@ def plot_cycles(cycles: Mapping[str, Mapping[str, np.ndarray]], /, *, units="", 
             if data.ndim != 2 or data.shape[1] < 2:
                 raise InputShapeError(f"{name!r} {side!r}: cycles must be (n_cycles, n_points), got {data.shape}")
             pct = np.linspace(0.0, 100.0, data.shape[1])
-            mean, sd = _nan_mean_sd(data)
+            mean, sd = nan_mean_sd(data)
             colour = _colour(side, i)
             if data.shape[0] > 1:
                 ax.fill_between(pct, mean - sd, mean + sd, color=colour, alpha=0.2, linewidth=0)
