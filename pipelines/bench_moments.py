@@ -6,10 +6,13 @@ Usage: ``python pipelines/bench_moments.py [--minutes 5]``
    (ezc3d's parse, the numpy data block and plate wrenches) in a fresh process: seconds and peak
    resident memory above the process's baseline, each per trial-minute, next to ezc3d's own
    force-platform extraction (``extract_forceplat_data=True``) for comparison.
-2. A long real file: the Vicon trial's frames (markers and analog channels) repeated to
-   ``--minutes`` and written to a C3D file on disk with ezc3d, then read and run through
-   :func:`gaitdyn.moments.pipeline.compute_moments` and saved: seconds and MB per trial-minute,
-   and where the time goes (cProfile, gaitdyn's own functions).
+2. A long file: the Vicon trial's frames (markers and analog channels) repeated to ``--minutes``
+   and written to a C3D file on disk with ezc3d, then read: seconds and MB per trial-minute. Its
+   moments are not computed: at each repetition the subject jumps back to the start, and the
+   pipeline rightly refuses the result (22.7 N m/kg at the hip at the first jump).
+3. The whole job (:func:`gaitdyn.moments.pipeline.compute_moments` and ``save``) on every walking
+   file with the options the real-file tests use (:data:`OPTIONS`): seconds per trial-minute over
+   all of them, and where the time goes (cProfile, gaitdyn's own functions).
 """
 
 import argparse
@@ -31,6 +34,16 @@ VICON = C3D / "c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d"
 WALKS = ["c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d", "c3dorg_sample00_MotionAnalysis_Walk1.c3d",
          "c3dorg_sample10_TYPE-2a.c3d", "c3dorg_sample10_TYPE-4a.c3d", "c3dorg_sample26_Capture0002.c3d",
          "c3dorg_sample26_Walking_Hybrid_2.c3d", "demotuBMC_Gait.c3d", "ezc3dTestFiles_BTS.c3d"]
+
+#: Options per walking file where its gaps or missing subject data call for them (tests/test_moments_real_files.py).
+OPTIONS = {"c3dorg_sample00_MotionAnalysis_Walk1.c3d": {"height": 1.75},
+           "c3dorg_sample10_TYPE-2a.c3d": {"height": 1.7, "max_gap": 3.0},
+           "c3dorg_sample10_TYPE-4a.c3d": {"height": 1.7, "max_gap": 3.0},
+           "c3dorg_sample26_Capture0002.c3d": {"height": 1.7, "max_gap": 0.5,
+                                               "static": C3D / "c3dorg_sample26_Capture0008_Standing.c3d"},
+           "c3dorg_sample26_Walking_Hybrid_2.c3d": {"height": 1.7, "max_gap": 0.5,
+                                                    "static": C3D / "c3dorg_sample26_Standing_Hybrid_2.c3d"},
+           "demotuBMC_Gait.c3d": {"height": 1.7, "max_gap": 2.0}}
 
 _CHILD = """
 import json, resource, sys, time
@@ -91,15 +104,19 @@ def main() -> None:
         print(f"long file ({r['minutes']:.2f} min on disk): read {r['s'] / r['minutes']:.2f} s and "
               f"{r['mb'] / r['minutes']:.1f} MB per trial-minute")
         prof = cProfile.Profile()
-        t0 = time.perf_counter()
-        prof.enable()
-        result = compute_moments(path)
-        t1 = time.perf_counter()
-        result.save(Path(tmp) / "out")
-        prof.disable()
-        t2 = time.perf_counter()
-        print(f"long file, whole job: compute {(t1 - t0) / r['minutes']:.2f} s, write {(t2 - t1) / r['minutes']:.2f} s "
-              "per trial-minute")
+        minutes = seconds = 0.0
+        for name in WALKS:
+            if name == "ezc3dTestFiles_BTS.c3d":
+                continue  # no gait cycle with kinetics: not a walking trial to time
+            t0 = time.perf_counter()
+            prof.enable()
+            result = compute_moments(C3D / name, **OPTIONS.get(name, {}))
+            result.save(Path(tmp) / name)
+            prof.disable()
+            seconds += time.perf_counter() - t0
+            minutes += (result.time[-1] - result.time[0]) / 60
+        print(f"whole job (read, compute, save) over {len(WALKS) - 1} walking files, {minutes:.2f} min: "
+              f"{seconds / minutes:.2f} s per trial-minute")
         s = io.StringIO()
         pstats.Stats(prof, stream=s).sort_stats("cumulative").print_stats(r"gaitdyn/", 12)
         print("\n".join(line for line in s.getvalue().splitlines() if "gaitdyn" in line or "cumtime" in line))
