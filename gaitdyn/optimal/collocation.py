@@ -17,10 +17,10 @@ root segment within :data:`ROOT_TILT` of upright.
 
 The solver is IPOPT with MUMPS through :class:`casadi.Opti`, the whole graph expanded to SX, with
 the adaptive barrier parameter chosen by Mehrotra's probing heuristic. IPOPT's default oracle (the
-quality function) took 253-365 iterations on the tracking problem, a count that changed with the
-BLAS thread count, and most of each iteration's time; probing takes 119 with either, to a lower
-optimum (``pipelines/bench_optimal.py``). The monotone strategy takes 107, to a worse optimum
-whose fore-aft force crosses zero three times in stance.
+quality function) took 253-365 iterations on the tracking problem, most of each iteration's time,
+and the count and the local optimum reached changed with the BLAS thread count; probing takes 119
+with either thread count, to the same point (``pipelines/bench_optimal.py``). The monotone
+strategy takes 107, to an optimum whose fore-aft force crosses zero three times in stance.
 
 Examples
 --------
