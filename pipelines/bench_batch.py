@@ -48,11 +48,21 @@ SUBJECTS = {"tall": (1.80, 72.6, 1.30, 0), "short": (1.70, 65.0, 1.10, 1)}
 
 
 def repeated(trial, minutes: float):
-    """The trial's frames repeated until it lasts ``minutes`` (in memory: the reader is not timed)."""
+    """The trial's frames repeated until it lasts ``minutes`` (in memory: the reader is not timed).
+
+    Each repetition is carried forward by the trial's own travel (the markers' mean velocity times
+    its duration), the plates' loads with it (centre of pressure, moment about the origin), so that
+    the subject walks on instead of jumping back to the start, which the pipeline would refuse
+    (17 N m/kg at the hip at the first jump). The synthetic trial spans whole gait cycles to a
+    frame, so its gait phase goes on within half a frame at each join.
+    """
     import numpy as np
 
-    reps = int(np.ceil(minutes * 60 / (trial.time[-1] - trial.time[0])))
     n = len(trial.time)
+    reps = int(np.ceil(minutes * 60 / (n / trial.point_rate)))
+    centroid = np.nanmean(np.stack(list(trial.markers.values())), axis=0)
+    travel = np.polyfit(trial.time, centroid, 1)[0] * n / trial.point_rate  # (3,) m per repetition
+    shift = np.repeat(np.arange(reps)[:, None] * travel, n, axis=0)  # (n * reps, 3)
 
     def tile(a):
         return np.concatenate([a] * reps)
@@ -65,9 +75,10 @@ def repeated(trial, minutes: float):
         t = np.concatenate([p.fine_time + k * span for k in range(reps)])
         return dict(fine_time=t, fine_vertical=tile(p.fine_vertical))
 
-    plates = [dataclasses.replace(p, force=tile(p.force), moment=tile(p.moment), free_moment=tile(p.free_moment),
-                                  cop=tile(p.cop), **fine(p)) for p in trial.forceplates]
-    return dataclasses.replace(trial, markers={k: tile(v) for k, v in trial.markers.items()},
+    plates = [dataclasses.replace(p, force=tile(p.force), moment=tile(p.moment) + np.cross(shift, tile(p.force)),
+                                  free_moment=tile(p.free_moment), cop=tile(p.cop) + shift, **fine(p))
+              for p in trial.forceplates]
+    return dataclasses.replace(trial, markers={k: tile(v) + shift for k, v in trial.markers.items()},
                                time=trial.time[0] + np.arange(n * reps) / trial.point_rate, forceplates=plates,
                                analogs={}, events=[], model_outputs={})
 
