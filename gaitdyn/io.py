@@ -39,6 +39,7 @@ import os
 import shutil
 import sys
 import tempfile
+import time
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -244,6 +245,16 @@ def atomic_write(path: str | os.PathLike, mode: str = "w"):
         raise
 
 
+def _holder(fd: int, wait: float = 0.5) -> str:
+    """The pid a held lock file names; its holder writes it just after locking, so wait up to ``wait`` s."""
+    deadline = time.monotonic() + wait
+    while True:
+        holder = os.pread(fd, 32, 0).decode(errors="replace").strip()
+        if holder.isdigit() or time.monotonic() > deadline:
+            return holder
+        time.sleep(0.005)
+
+
 @contextmanager
 def _lock(path: Path, shown):
     """Hold an exclusive lock on ``.NAME.lock`` beside ``path``; refuse when another run holds it."""
@@ -253,7 +264,7 @@ def _lock(path: Path, shown):
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            holder = os.read(fd, 32).decode(errors="replace").strip()
+            holder = _holder(fd)
             os.close(fd)
             who = f" (pid {holder})" if holder.isdigit() else ""
             raise OutputError(f"another gaitdyn run{who} is writing {shown}: wait for it or choose "

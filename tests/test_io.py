@@ -218,3 +218,25 @@ def test_a_stop_between_making_the_temporary_and_naming_it_leaves_nothing(tmp_pa
     monkeypatch.undo()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["res"]
     assert (tmp_path / "res" / "a.txt").read_text() == "old"
+
+
+def test_a_refused_run_names_the_holder_that_is_still_writing_its_pid(tmp_path):
+    """The holder locks the lock file, then writes its pid: a run refused in between still names it
+    (it read an empty file and said only "another gaitdyn run" once in a CI run)."""
+    import fcntl
+    import threading
+
+    target = tmp_path / "res"
+    lock = tmp_path / ".res.lock"
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT)
+    fcntl.flock(fd, fcntl.LOCK_EX)
+    late = threading.Timer(0.05, lambda: os.write(fd, b"4242\n"))
+    late.start()
+    try:
+        with pytest.raises(OutputError, match=r"another gaitdyn run \(pid 4242\) is writing"):
+            with output_dir(target):
+                pass
+    finally:
+        late.join()
+        os.close(fd)
+    assert not target.exists()
