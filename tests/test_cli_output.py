@@ -239,11 +239,15 @@ def test_sigint_stops_a_run_a_shell_started_in_the_background(lab_trial, tmp_pat
     sh = subprocess.Popen(["sh", "-c", script], cwd=tmp_path, stdout=subprocess.PIPE, text=True, env=env)
     pid = int(sh.stdout.readline())
     bit = 1 << (signal.SIGINT - 1)
-    assert _signal_mask(pid, "SigIgn") & bit, "the shell did not start the job with SIGINT ignored"
-    end = time.monotonic() + 120
-    while not _signal_mask(pid, "SigCgt") & bit:  # until gaitdyn has installed its handler
+    ignored, end = False, time.monotonic() + 120
+    # The shell echoes $! right after its fork, maybe before the child has set SIGINT to ignored and
+    # exec'd: look at the mask only once the process is Python, until gaitdyn has installed its handler.
+    while not _signal_mask(pid, "SigCgt") & bit:
         assert time.monotonic() < end and sh.poll() is None, "gaitdyn never caught SIGINT"
-        time.sleep(0.005)
+        if Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")[0] == os.fsencode(sys.executable):
+            ignored = ignored or bool(_signal_mask(pid, "SigIgn") & bit)
+        time.sleep(0.002)
+    assert ignored, "the shell did not start the job with SIGINT ignored"
     os.kill(pid, signal.SIGINT)
     assert int(sh.communicate(timeout=120)[0].strip()) == 130
     _one_line((tmp_path / "err.txt").read_text(), "gaitdyn moments: interrupted")
