@@ -1,4 +1,4 @@
-"""The numpy reader of the C3D data section against ezc3d, and trials past 65,535 frames."""
+"""The numpy reader of the C3D header, parameters and data section against ezc3d, and trials past 65,535 frames."""
 
 import ezc3d
 import numpy as np
@@ -6,7 +6,7 @@ import pytest
 from conftest import shared_path
 
 from gaitdyn.errors import FileFormatError
-from gaitdyn.mocap.c3d_block import frame_count, read_block, read_parameters
+from gaitdyn.mocap.c3d_block import frame_count, read_block, read_header, read_parameters
 
 FILES = ["c3dorg_sample00_MotionAnalysis_Walk1.c3d", "c3dorg_sample00_Vicon_pyCGM2_CGM24_Walking01.c3d",
          "c3dorg_sample10_TYPE-2a.c3d", "c3dorg_sample10_TYPE-4a.c3d", "c3dorg_sample26_Capture0002.c3d",
@@ -80,3 +80,12 @@ def test_parameters_equal_ezc3d(name):
     assert compared > 20
     xyz, analogs, _ = read_block(path, ours)  # the block read from our own parameters
     assert xyz.shape[0] == ezc3d.c3d(str(path))["data"]["points"].shape[2]
+
+
+@pytest.mark.parametrize("name", FILES)
+def test_header_equals_ezc3d(name):
+    path = shared_path("data", "c3d", name)
+    ref, ours = ezc3d.c3d(str(path))["header"], read_header(path)
+    assert ours == {group: {key: ref[group][key] for key in keys} for group, keys in ours.items()}
+    assert set(ours["points"]) == {"size", "frame_rate", "first_frame", "last_frame"}
+    assert ours["points"]["frame_rate"] > 0

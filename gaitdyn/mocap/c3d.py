@@ -1,14 +1,15 @@
-"""C3D reader: ezc3d parses the parameters, numpy reads the data section and the plates.
+"""C3D reader: numpy reads the header, the parameters, the data section and the plates.
 
 What the reader does with the file, in order:
 
-- structure: the header and parameter section are checked in Python before ezc3d reads the file
-  (:func:`gaitdyn.mocap.c3d_check.check_c3d`: a malformed record would crash the native reader),
-  then the parameter values (rates, scales, plate types and channels:
-  :func:`~gaitdyn.mocap.c3d_check.check_parameters`);
-- parameters through ``ezc3d.c3d(path)``; the data section (points and analogs) through
-  :func:`gaitdyn.mocap.c3d_block.read_block`, which reads every frame, past 65,535 too
-  (TRIAL:ACTUAL_START/END_FIELD), and refuses a file shorter than its parameters describe;
+- structure: the header and parameter section are checked record by record
+  (:func:`gaitdyn.mocap.c3d_check.check_c3d`), then the parameter values (rates, scales, plate
+  types and channels: :func:`~gaitdyn.mocap.c3d_check.check_parameters`);
+- header, parameters and data section (points and analogs) through
+  :mod:`gaitdyn.mocap.c3d_block`, in one pass each (ezc3d's reader, which builds an object per
+  frame, cost most of the reading time; the test suite holds the two readers equal on every
+  real recording): every frame is read, past 65,535 too (TRIAL:ACTUAL_START/END_FIELD), and a
+  file shorter than its parameters describe is refused;
 - markers: POINT:LABELS (+ LABELS2, LABELS3 …) truncated to POINT:USED, empty labels named
   ``POINT<i>``, repeated labels made unique with ``_2``, ``_3`` suffixes; converted to metres with
   POINT:UNITS; samples with a negative residual, stored as exactly (0, 0, 0), not finite or more
@@ -44,7 +45,7 @@ import numpy as np
 
 from gaitdyn.conventions import Side
 from gaitdyn.errors import FileFormatError
-from gaitdyn.mocap.c3d_block import read_block
+from gaitdyn.mocap.c3d_block import read_block, read_header, read_parameters
 from gaitdyn.mocap.c3d_check import check_c3d, check_parameters, check_plate_geometry
 from gaitdyn.mocap.forceplates import plate_wrenches
 from gaitdyn.mocap.labels import LENGTH_UNITS, missing_if_damaged, unique_labels
@@ -200,18 +201,12 @@ def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
 
 
 def _open(path: Path):
-    """The file's parameters (ezc3d), its points (N, used, 3) and analogs (channels, samples), first frame."""
-    import ezc3d
-
-    check_c3d(path)  # what would crash the native reader
+    """The file's parameters, its points (N, used, 3) and analogs (channels, samples), first frame."""
+    check_c3d(path)
     _check_magic(path)
-    try:
-        c = ezc3d.c3d(str(path))
-    except Exception as exc:  # ezc3d raises RuntimeError/OSError/ValueError
-        raise FileFormatError(f"{path}: cannot be read as C3D ({exc})") from exc
-    params = c["parameters"]
+    params = read_parameters(path)
     unit = str((_param(params, "POINT", "UNITS", ["mm"]) or ["mm"])[0]).strip() or "mm"
-    check_parameters(params, c["header"], str(path), LENGTH_UNITS.get(unit, 1e-3))
+    check_parameters(params, read_header(path), str(path), LENGTH_UNITS.get(unit, 1e-3))
     if _scalar(params, "POINT", "RATE") is None or _scalar(params, "POINT", "RATE") <= 0:
         raise FileFormatError(f"{path}: POINT:RATE is missing or not positive")
     xyz, analogs, first = read_block(path, params)

@@ -1,8 +1,11 @@
-"""The 3-D point and analog data section of a C3D file, read with numpy in one pass.
+"""The header, parameter section and 3-D point and analog data section of a C3D file, read with numpy.
 
-ezc3d reads the parameters; this module reads the data block they describe, as the C3D standard
-lays it out (c3d.org, *The C3D File Format User Guide*, "The 3D Point and Analog Data Section"):
-from block POINT:DATA_START, frame after frame, POINT:USED points of four words (X, Y, Z and the
+ezc3d's reader parses every frame into C++ objects before it hands them over (about 0.8 s per
+trial-minute, more than all the rest of reading a trial) and stops at 65,535 frames; this module
+reads the header words, the parameter records (after :mod:`gaitdyn.mocap.c3d_check` has walked
+them) and the data block they describe, in one pass each, as the C3D standard lays them out
+(c3d.org, *The C3D File Format User Guide*, "The 3D Point and Analog Data Section"): from
+block POINT:DATA_START, frame after frame, POINT:USED points of four words (X, Y, Z and the
 residual/camera word) followed by ``ratio × ANALOG:USED`` analog samples; words are 16-bit
 integers when POINT:SCALE > 0 (positions × POINT:SCALE) and 32-bit floats when it is negative
 (positions as stored); the processor type in the parameter section's 4th byte (84 Intel, 85 DEC,
@@ -28,7 +31,7 @@ import numpy as np
 from gaitdyn.errors import FileFormatError
 from gaitdyn.mocap.c3d_check import checked_section, iter_records
 
-__all__ = ["read_block", "read_parameters", "frame_count"]
+__all__ = ["read_block", "read_header", "read_parameters", "frame_count"]
 
 _TYPES = {1: "i1", 2: "i2", 4: "f4"}
 
@@ -98,6 +101,27 @@ def _decode(data: bytes, q: int, ptype: int, dims: list, proc: int):
     return value.reshape(dims, order="F") if dims else value.reshape(1)
 
 
+def read_header(path) -> dict:
+    """The rates and counts of a C3D file's header block, laid out as ezc3d's ``c["header"]``.
+
+    ``{"points": {"size", "frame_rate", "first_frame", "last_frame"}, "analogs": {"size",
+    "frame_rate"}}``: words 2 (points), 3 (analog samples per frame), 4-5 (first and last
+    frame, 1-based in the file, 0-based here as in ezc3d), 10 (analog samples per channel and
+    frame) and 11-12 (the frame rate, Hz, a float in the processor's format).
+
+    Examples
+    --------
+    >>> read_header("walk.c3d")["points"]["frame_rate"]  # doctest: +SKIP
+    100.0
+    """
+    head, section, endian = checked_section(path)
+    points, per_frame, first, last = struct.unpack(endian + "HHHH", head[2:10])
+    by_frame = struct.unpack(endian + "H", head[18:20])[0]
+    rate = float(_words(head[20:24], "f", section[3], 1)[0])
+    return {"points": {"size": points, "frame_rate": rate, "first_frame": first - 1, "last_frame": last - 1},
+            "analogs": {"size": per_frame // by_frame if by_frame else 0, "frame_rate": by_frame * rate}}
+
+
 def read_parameters(path) -> dict:
     """The parameter section of a C3D file, as ``{GROUP: {NAME: {'value': ..., 'type': ...}}}``.
 
@@ -143,7 +167,7 @@ def read_block(path, params):
     ----------
     path : str or Path
     params : dict
-        The file's parameters as ezc3d gives them (``c3d['parameters']``).
+        The file's parameters (:func:`read_parameters`, or ezc3d's ``c3d['parameters']``).
 
     Returns
     -------
@@ -161,7 +185,7 @@ def read_block(path, params):
 
     Examples
     --------
-    >>> points, analogs, first = read_block("walk.c3d", ezc3d.c3d("walk.c3d")["parameters"])  # doctest: +SKIP
+    >>> points, analogs, first = read_block("walk.c3d", read_parameters("walk.c3d"))  # doctest: +SKIP
     """
     path = Path(path)
     with open(path, "rb") as fh:

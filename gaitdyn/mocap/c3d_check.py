@@ -233,7 +233,7 @@ def check_parameters(params: dict, header: dict, where: str, length_scale: float
     Parameters
     ----------
     params, header : dict
-        ezc3d's ``c["parameters"]`` and ``c["header"]``.
+        The parameters and header block as :mod:`gaitdyn.mocap.c3d_block` (or ezc3d) gives them.
     where : str
         The file, for the messages.
     length_scale : float
@@ -243,11 +243,16 @@ def check_parameters(params: dict, header: dict, where: str, length_scale: float
     ------
     FileFormatError
         A rate that is not finite and positive (or an analog rate not a whole multiple of the point
-        rate), a non-finite or zero scale, a non-finite offset, non-finite plate geometry or
-        calibration (see also :func:`check_plate_geometry`), a plate type other than 1-4, a
-        plate channel that does not exist, non-finite event times.
+        rate), a negative POINT:USED or ANALOG:USED, a non-finite or zero scale, a non-finite
+        offset, non-finite plate geometry or calibration (see also :func:`check_plate_geometry`),
+        a plate type other than 1-4, a plate channel that does not exist, non-finite event times.
     """
     rate = _rate(params, header, "POINT", "points", MAX_POINT_RATE, where)
+    for group in ("POINT", "ANALOG"):
+        count = _values(params, group, "USED")
+        if count is not None and count.size and count.dtype.kind in "iuf" and np.ravel(count)[0] < 0:
+            raise FileFormatError(f"{where}: {group}:USED is {np.ravel(count)[0]:g}, not a count of "
+                                  f"{group.lower()} channels; re-export the file")
     used = _values(params, "ANALOG", "USED")
     n_analog = int(np.ravel(used)[0]) if used is not None and used.size and used.dtype.kind in "iu" else 0
     n_analog = max(n_analog, int(header["analogs"]["size"]))
