@@ -224,10 +224,15 @@ def _points(path: Path, params, xyz: np.ndarray):
                         ("MOMENTS", "MOMENT_UNITS"), ("POWERS", "POWER_UNITS")):
         u = str((_param(params, "POINT", ukey, [""]) or [""])[0]).strip()
         output_units.update({str(s).strip(): u for s in (_param(params, "POINT", group, []) or [])})
-    outputs = {lab: xyz[:, i].copy() for i, lab in enumerate(labels) if lab in output_units}
-    with np.errstate(over="ignore"):  # a damaged sample (1e38 mm): missing
-        markers = {lab: missing_if_damaged(xyz[:, i] * LENGTH_UNITS[unit]) for i, lab in enumerate(labels)
-                   if lab not in output_units}
+    outputs, markers = {}, {}
+    for i, lab in enumerate(labels):  # views of the block's contiguous columns, no copies
+        if lab in output_units:
+            outputs[lab] = xyz[:, i]
+        else:
+            column = xyz[:, i]
+            with np.errstate(over="ignore"):  # a damaged sample (1e38 mm): missing
+                column *= LENGTH_UNITS[unit]
+            markers[lab] = missing_if_damaged(column, copy=False)
     return markers, outputs, {k: v for k, v in output_units.items() if k in outputs}
 
 
@@ -244,9 +249,12 @@ def _analogs(params, an: np.ndarray):
 
 def _mean_position(markers: dict):
     """Mean of every seen marker sample (m), None when no marker is ever seen."""
-    finite = np.concatenate(list(markers.values()) or [np.zeros((0, 3))])
-    finite = finite[np.isfinite(finite).all(axis=1)]
-    return finite.mean(axis=0) if len(finite) else None
+    total, count = np.zeros(3), 0
+    for xyz in markers.values():
+        seen = np.isfinite(xyz).all(axis=1)
+        total += xyz[seen].sum(axis=0)
+        count += int(seen.sum())
+    return total / count if count else None
 
 
 def _scalar(params, group, name):

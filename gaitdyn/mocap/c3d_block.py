@@ -81,6 +81,15 @@ def _words(buf: bytes, kind: str, proc: int, count: int):
     return np.frombuffer(buf, (">" if proc == 86 else "<") + kind, count).astype(float)
 
 
+def _stored(fh, kind: str, proc: int, count: int) -> np.ndarray:
+    """``count`` data words read from ``fh`` as stored: 32-bit floats (a DEC float made IEEE, not yet
+    divided by 4) or 16-bit integers, in the processor's byte order; no float64 copy of the file."""
+    if kind == "f" and proc == 85:
+        halves = np.fromfile(fh, "<u2", count * 2).reshape(-1, 2)[:, ::-1]
+        return np.ascontiguousarray(halves).view("<f4").ravel()
+    return np.fromfile(fh, (">" if proc == 86 else "<") + ("f4" if kind == "f" else "i2"), count)
+
+
 def _numbers(buf: bytes, kind: str, proc: int, count: int):
     if kind == "i1":
         return np.frombuffer(buf, "i1", count).astype(np.int64)
@@ -211,18 +220,18 @@ def read_block(path, params):
                               f"frames needing {need} bytes; re-export or re-copy the file")
     with open(path, "rb") as fh:
         fh.seek(start)
-        buf = fh.read(n * per_frame * size)
-    if kind == "i2" and unsigned and n_analog:
-        pts_raw = _words(buf, "i2", proc, n * per_frame).reshape(n, per_frame)
-        an_raw = _words(buf, "u2", proc, n * per_frame).reshape(n, per_frame)[:, 4 * n_points:]
-    else:
-        pts_raw = _words(buf, kind, proc, n * per_frame).reshape(n, per_frame)
-        an_raw = pts_raw[:, 4 * n_points:]
-    pts = pts_raw[:, :4 * n_points].reshape(n, n_points, 4)
-    xyz = pts[..., :3] * (abs(scale) if kind == "i2" else 1.0)
-    missing = (pts[..., 3] < 0) | (pts[..., :3] == 0).all(axis=2)
-    xyz[missing] = np.nan
-    analogs = an_raw.reshape(n * ratio, n_analog).T if n_analog else np.zeros((0, n * ratio))
+        raw = _stored(fh, kind, proc, n * per_frame).reshape(n, per_frame)
+    dec = 0.25 if kind == "f" and proc == 85 else 1.0  # a DEC float is 4 times its IEEE reading
+    pts = raw[:, :4 * n_points].reshape(n, n_points, 4)
+    xyz = np.empty((n_points, n, 3))  # each point's (n, 3) samples contiguous: the reader keeps them as they are
+    xyz[:] = pts[..., :3].transpose(1, 0, 2)
+    xyz *= abs(scale) if kind == "i2" else dec
+    xyz = xyz.transpose(1, 0, 2)
+    xyz[(pts[..., 3] < 0) | (pts[..., :3] == 0).all(axis=2)] = np.nan
+    an_raw = raw[:, 4 * n_points:]
+    if kind == "i2" and unsigned:
+        an_raw = an_raw.view(an_raw.dtype.str.replace("i", "u"))
+    analogs = an_raw.reshape(n * ratio, n_analog).T * dec if n_analog else np.zeros((0, n * ratio))
     if n_analog:
         def per_channel(name, default):
             v = np.ravel(np.asarray(_value(params, "ANALOG", name, []), float))

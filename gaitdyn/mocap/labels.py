@@ -12,8 +12,10 @@ LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "dm": 0.1, "in": 0.0254, "inch
 MAX_MARKER_DISTANCE = 1e4
 
 
-def missing_if_damaged(xyz: np.ndarray) -> np.ndarray:
+def missing_if_damaged(xyz: np.ndarray, *, copy: bool = True) -> np.ndarray:
     """Marker samples (m), shape (..., 3), with those not finite or beyond 10 km of the origin made NaN.
+
+    ``copy=False`` sets them to NaN in ``xyz`` itself (a float array) and returns it.
 
     Examples
     --------
@@ -22,7 +24,10 @@ def missing_if_damaged(xyz: np.ndarray) -> np.ndarray:
     """
     with np.errstate(invalid="ignore", over="ignore"):
         bad = ~(np.abs(xyz) <= MAX_MARKER_DISTANCE).all(axis=-1)
-    return np.where(bad[..., None], np.nan, xyz)
+    if copy:
+        return np.where(bad[..., None], np.nan, xyz)
+    xyz[bad] = np.nan
+    return xyz
 
 
 def unique_labels(labels, *, prefix: str = "POINT") -> list[str]:
