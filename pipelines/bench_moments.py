@@ -3,9 +3,10 @@
 Usage: ``python pipelines/bench_moments.py [--minutes 5]``
 
 1. Reading: every walking file of ``../shared/data/c3d`` read by :func:`gaitdyn.read_trial`
-   (ezc3d's parse, the numpy data block and plate wrenches) in a fresh process: seconds and peak
-   resident memory above the process's baseline, each per trial-minute, next to ezc3d's own
-   force-platform extraction (``extract_forceplat_data=True``) for comparison.
+   (header, parameters and data block with numpy, plate wrenches) in a fresh process: seconds and
+   peak resident memory above the process's baseline, each per trial-minute, next to ezc3d's own
+   read with its force-platform extraction (``extract_forceplat_data=True``) for comparison. These
+   files last 2.5-10 s: their per-minute figures are mostly the fixed cost of one file.
 2. A long file: the Vicon trial's frames (markers and analog channels) repeated to ``--minutes``
    and written to a C3D file on disk with ezc3d, then read: seconds and MB per trial-minute. Its
    moments are not computed: at each repetition the subject jumps back to the start, and the
@@ -45,13 +46,19 @@ OPTIONS = {"c3dorg_sample00_MotionAnalysis_Walk1.c3d": {"height": 1.75},
                                                     "static": C3D / "c3dorg_sample26_Standing_Hybrid_2.c3d"},
            "demotuBMC_Gait.c3d": {"height": 1.7, "max_gap": 2.0}}
 
+#: The reading child. Its peak memory is the kernel's high-water mark of its own address space
+#: (``VmHWM``, kB): ``ru_maxrss`` carries a parent's peak over an exec (a child of this process, after
+#: it has built the long file, would start at about 1 GB and read 0 MB above it).
 _CHILD = """
-import json, resource, sys, time
+import json, sys, time
 import numpy as np
 import ezc3d
 from gaitdyn.mocap.readers import read_trial
+def peak():
+    with open("/proc/self/status") as fh:
+        return next(int(ln.split()[1]) for ln in fh if ln.startswith("VmHWM:"))
 path, what = sys.argv[1], sys.argv[2]
-base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+base = peak()
 t0 = time.perf_counter()
 if what == "gaitdyn":
     trial = read_trial(path)
@@ -61,8 +68,7 @@ else:
     h = c["header"]["points"]
     minutes = (h["last_frame"] - h["first_frame"] + 1) / h["frame_rate"] / 60
 seconds = time.perf_counter() - t0
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-print(json.dumps({"s": seconds, "mb": (peak - base) / 1024, "minutes": minutes}))
+print(json.dumps({"s": seconds, "mb": (peak() - base) / 1024, "minutes": minutes}))
 """
 
 
