@@ -7,6 +7,9 @@ cycle (normal adult walking: Winter 2009, ch. 5). Options are only those issue 1
 into and out of view, which the default refuses).
 """
 
+import functools
+
+import numpy as np
 import pytest
 from conftest import shared_path
 
@@ -33,6 +36,14 @@ CASES = {
 XFAIL = {"type2a": OUT_OF_RANGE, "type4a": OUT_OF_RANGE}
 
 
+@functools.cache
+def result_of(name):
+    """``compute_moments`` of a case, once per test session."""
+    parts, options = CASES[name]
+    options = {k: shared_path(*v) if isinstance(v, tuple) else v for k, v in options.items()}
+    return compute_moments(shared_path(*parts), **options)
+
+
 def figures(result):
     """(side, start, ankle peak N m/kg, first and second vGRF peaks in BW, stance %) per kinetic cycle."""
     out = []
@@ -52,12 +63,44 @@ def figures(result):
 @pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=XFAIL[n]))
                                   if n in XFAIL else n for n in CASES])
 def test_every_kinetic_cycle_is_in_the_normal_ranges(name):
-    parts, options = CASES[name]
-    options = {k: shared_path(*v) if isinstance(v, tuple) else v for k, v in options.items()}
-    rows = figures(compute_moments(shared_path(*parts), **options))
+    rows = figures(result_of(name))
     assert rows, f"{name}: no cycle with kinetics"
     for side, start, ankle, p1, p2, stance in rows:
         where = f"{name} {side} cycle at {start:.2f} s"
         assert 1.0 <= ankle <= 2.0, f"{where}: ankle plantarflexor peak {ankle:.2f} N m/kg"
         assert 0.95 <= p1 <= 1.4 and 0.95 <= p2 <= 1.4, f"{where}: vGRF peaks {p1:.2f}, {p2:.2f} BW"
         assert 55 <= stance <= 67, f"{where}: stance {stance:.1f} %"
+
+
+#: Contacts whose steepest moment change lies in the first 5 % of stance (measured, N m/kg per frame).
+STEEPEST_AT_STRIKE = {
+    "vicon_cgm24": "left hip 0.122 at the strike frame against 0.089 later (100 Hz)",
+    "motion_analysis": "hip at the strike frame: right 0.216 against 0.130, left 0.123 against 0.101 (60 Hz)",
+    "type2a": "knee one frame after the strike: right 0.279 against 0.236, left 0.215 against 0.197 (60 Hz)",
+    "type4a": "knee one frame after the strike: right 0.278 against 0.235, left 0.215 against 0.196 (60 Hz)",
+}
+
+
+SMOOTH_RISE = ("a smooth rise (no step: the 6 Hz filtered load starts before the strike and rises over 5-8 "
+               "frames), the loading response being the steepest part of these stances; at 60 Hz 5 % of stance "
+               "is 2 frames")
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=f"{STEEPEST_AT_STRIKE[n]}: {SMOOTH_RISE}"))
+    if n in STEEPEST_AT_STRIKE else n for n in CASES])
+def test_no_moment_changes_faster_at_the_ends_of_stance_than_within_it(name):
+    """Issue 15: at each plate contact, the largest sample-to-sample change of each joint moment in
+    the first and last 5 % of stance is no larger than the largest change elsewhere in that stance
+    (a load switched on or off in a step would be)."""
+    result = result_of(name)
+    contacts = [c for c in result.cycles if c.on_plate]
+    assert contacts, f"{name}: no plate contact"
+    for c in contacts:
+        stance = np.flatnonzero((result.time >= c.start) & (result.time <= c.foot_off))
+        k = max(1, round(0.05 * len(stance)))
+        for joint in ("hip", "knee", "ankle"):
+            step = np.abs(np.diff(result.moment(joint, c.side, per_kg=True)[stance]))
+            ends, within = max(step[:k].max(), step[-k:].max()), step[k:-k].max()
+            assert ends <= within, (f"{name} {c.side.value} stance at {c.start:.2f} s, {joint}: {ends:.3f} N m/kg "
+                                    f"per frame at its ends, {within:.3f} within")
