@@ -44,11 +44,14 @@ def test_fig09_thighs_alternate(data):
 
 def test_fig12_reactions(data):
     f12, weight = data["fig12"], 9.80665 * 77.625
-    print("Fig. 12: min Fy (N)", {j: round(float(f12[f"{j}_Fy_N"].min()), 1) for j in ("hip", "knee", "ankle")})
+    print("Fig. 12: min Fy (N)", {j: round(float(np.nanmin(f12[f"{j}_Fy_N"])), 1) for j in ("hip", "knee", "ankle")})
+    # the cycle's next strike is off the plates: its last 83 ms (the filter's response) have no kinetics
+    known = np.isfinite(f12["ankle_Fy_N"])
+    assert known[:90].all() and not known[-3:].any()
     # in stance the shank presses down on the foot, about body weight at the peaks
-    assert 0.7 * weight < -f12["ankle_Fy_N"].min() < 1.6 * weight
-    assert -f12["hip_Fy_N"].min() > 0.5 * weight
-    assert np.ptp(f12["ankle_Fx_N"]) > 0.1 * weight
+    assert 0.7 * weight < -np.nanmin(f12["ankle_Fy_N"]) < 1.6 * weight
+    assert -np.nanmin(f12["hip_Fy_N"]) > 0.5 * weight
+    assert np.nanmax(f12["ankle_Fx_N"]) - np.nanmin(f12["ankle_Fx_N"]) > 0.1 * weight
 
 
 def test_fig13_ankle_moment_against_cgm(data):
@@ -57,7 +60,9 @@ def test_fig13_ankle_moment_against_cgm(data):
           f"{f13['model_Nm_per_kg'].max():.2f} vs {f13['reference_Nm_per_kg'].max():.2f} N m/kg")
     assert f13["reference_Nm_per_kg"] is not None
     assert f13["error"] < 0.1
-    assert np.corrcoef(f13["model_Nm_per_kg"], f13["reference_Nm_per_kg"])[0, 1] > 0.95
+    known = np.isfinite(f13["model_Nm_per_kg"])  # up to the last 83 ms: the next strike is off the plates
+    assert known[:90].all()
+    assert np.corrcoef(f13["model_Nm_per_kg"][known], f13["reference_Nm_per_kg"][known])[0, 1] > 0.95
 
 
 def test_normalised_error_definition():

@@ -101,15 +101,14 @@ def test_unmatched_agrees_with_the_pairwise_search():
 
 
 def test_plate_cover_agrees_with_the_scan():
-    from gaitdyn.moments.contacts import FootLoads
-    from gaitdyn.moments.pipeline import _plate_cover
+    from gaitdyn.moments.contacts import FootLoads, plate_cover
 
     rng = np.random.default_rng(5)
     time = np.arange(2000) / 100.0
     for _ in range(50):
         a = np.sort(rng.integers(0, 1900, 12))
         contacts = [(0, int(x), int(x + rng.integers(5, 90)), bool(rng.uniform() < 0.7)) for x in a]
-        covered = _plate_cover(FootLoads(np.zeros((2000, 3)), np.zeros((2000, 3)), np.zeros((2000, 3)), contacts),
+        covered = plate_cover(FootLoads(np.zeros((2000, 3)), np.zeros((2000, 3)), np.zeros((2000, 3)), contacts),
                                time)
         for start, off in zip(rng.uniform(0, 20, 40), rng.uniform(0, 20, 40), strict=True):
             scan = any(clean and time[i] <= start + 0.03 and time[j] >= off - 0.03 for _, i, j, clean in contacts)

@@ -110,3 +110,42 @@ def test_plate_events_are_the_gait_labs_to_a_millisecond(synthetic_trial, writte
     for lab, t in truth:
         near = [e for e in found if e.label == lab and abs(e.time - t) < 0.05]
         assert len(near) == 1 and abs(near[0].time - t) < 1e-3, (lab, t, near)
+
+
+def test_a_leg_standing_off_the_plates_has_no_kinetics_in_moments_csv(written, tmp_path):
+    """Wherever the gait lab's truth has a foot carrying load that no plate measures, that leg's
+    moments, reactions and ground reaction in ``moments.csv`` are NaN, and the console says so;
+    wherever they are numbers, they are within 0.3 N m/kg of the truth (measured: at most 0.21, at
+    heel strikes), away from the trial's first and last 83 ms (the filter's end effect: up to 0.36
+    there, not addressed here). Before, the leg came out as if in swing there, without a word:
+    the demo's left hip, knee and ankle moments 1.25, 0.62 and 1.41 N m/kg off the truth."""
+    import numpy as np
+
+    from gaitdyn.conventions import MOMENT_SIGNS
+
+    result = gd.compute_moments(written["c3d"])
+    truth = read_truth(written["truth"])
+    weight = result.mass * 9.80665
+    masked = 0
+    for side in result.sides:
+        k = side.code
+        true_fy = np.interp(result.time, truth["time_s"], truth[f"grf_{k}_y_N"])
+        unmeasured = (true_fy > 0.05 * weight) & (result.loads[side].force[:, 1] < 0.01 * weight)
+        for name in (f"knee_{k}_extension_moment_Nm", f"hip_{k}_reaction_Fy_N", f"grf_{k}_Fy_N"):
+            assert np.isnan(result.columns[name][unmeasured]).all(), name
+        masked += unmeasured.sum()
+        known = np.isfinite(result.columns[f"knee_{k}_extension_moment_Nm"])
+        assert known.mean() > 0.6
+        known &= (result.time >= result.time[0] + 1 / 12) & (result.time <= result.time[-1] - 1 / 12)
+        for joint, (_, sign) in MOMENT_SIGNS.items():
+            true = sign * np.interp(result.time, truth["time_s"], truth[f"{joint}_{k}_tau_Nm"])
+            error = np.abs(result.moment(joint, side) - true)[known] / result.mass
+            print(f"{joint}_{k}: largest error where known {error.max():.3f} N m/kg")
+            assert error.max() < 0.3, (joint, k, error.max())
+    assert masked > 20  # the demo's left foot stands off the plates at its first and last stances
+    assert sum("stance off the plates" in n for n in result.notes) >= 2
+    out = tmp_path / "res"
+    result.save(out)
+    table = np.genfromtxt(out / "moments.csv", delimiter=",", names=True)
+    assert np.array_equal(np.isnan(table["knee_l_extension_moment_Nm"]),
+                          np.isnan(result.columns["knee_l_extension_moment_Nm"]))

@@ -56,8 +56,10 @@ def _sane(out: Path) -> str | None:
         col = values[:, j]
         if name.endswith("_deg") and not (np.isfinite(col).all() and np.abs(col).max() <= 180):
             return f"{name} not finite or beyond ±180°"
-        if name.endswith("_Nm_per_kg") and not (np.isfinite(col).all() and np.abs(col).max() <= 5):
-            return f"{name} not finite or beyond ±5 N·m/kg (max {np.nanmax(np.abs(col)):.3g})"
+        # NaN: a leg standing off the plates, its load unmeasured (gaitdyn.moments.stances); never all of it
+        if name.endswith("_Nm_per_kg") and not (np.isfinite(col).any() and not np.isinf(col).any()
+                                                and np.nanmax(np.abs(col)) <= 5):
+            return f"{name} infinite, never known or beyond ±5 N·m/kg (max {np.nanmax(np.abs(col)):.3g})"
     return None
 
 

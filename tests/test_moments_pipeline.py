@@ -91,10 +91,15 @@ def test_outputs_are_complete_and_consistent(vicon, tmp_path):
 
 
 def test_winter_swing_knee_flexor_moment():
-    """Winter's Table A.1, swing (no ground force): the late-swing knee flexor moment."""
+    """Winter's Table A.1, swing (no ground force): the late-swing knee flexor moment.
+
+    The table's coordinates are filtered already (Winter, 6 Hz): not again here. Filtered again, the
+    impact would spread into the last 83 ms of swing, which then (the stance after it is on no
+    plate) are NaN, the peak with them.
+    """
     trial = read_winter_table(shared_path("data", "winter", "WinterTableA1.txt"))
     r = gd.compute_moments(trial, gd.Subject(1.56, 55.7, "female"),
-                           gd.MomentsOptions(model="leg3", side="right", allow_no_plates=True))
+                           gd.MomentsOptions(model="leg3", side="right", allow_no_plates=True, cutoff=None))
     strike = min(e.time for e in r.events if e.label == "Foot Strike" and e.context == "Right")
     late = (r.time > strike - 0.15) & (r.time <= strike)
     flexor = np.max(-r.moment("knee", "r", per_kg=True)[late])

@@ -136,3 +136,33 @@ def assign_plates(plates, lm: dict, rate: float, *, sides=("Right", "Left")) -> 
     if not any_load:
         raise NoGaitCycleError("no force plate is ever loaded above its threshold: no plate contact in this trial")
     return out
+
+
+def plate_cover(loads: FootLoads, time, *, cut: bool = False):
+    """``covered(start, foot_off)``: whether one clean plate contact covers the stance (within 30 ms).
+
+    With ``cut``, a contact that is not clean only because it starts at the trial's first frame or
+    ends at its last counts too (its load is measured; that no other foot shares its plate is then
+    not established).
+
+    The contacts sorted by start, with the running maximum of their ends: a contact starting by
+    ``start + 0.03`` and ending at ``foot_off - 0.03`` or later exists when the latest end among
+    those starting in time reaches that far (a binary search per stance, not a scan of every contact).
+
+    Examples
+    --------
+    >>> loads = FootLoads(np.zeros((300, 3)), np.zeros((300, 3)), np.zeros((300, 3)), [(0, 100, 160, True)])
+    >>> covered = plate_cover(loads, np.arange(300) / 100.0)
+    >>> covered(1.02, 1.58), covered(0.9, 1.58), covered(1.0, None)
+    (True, False, False)
+    """
+    last = len(time) - 1
+    kept = sorted((time[a], time[b]) for _, a, b, ok in loads.contacts if ok or (cut and (a == 0 or b == last)))
+    starts = np.array([c[0] for c in kept])
+    ends = np.maximum.accumulate([c[1] for c in kept]) if kept else np.array([])
+
+    def covered(start: float, foot_off: float | None) -> bool:
+        i = np.searchsorted(starts, start + 0.03, side="right") - 1
+        return foot_off is not None and bool(i >= 0 and ends[i] >= foot_off - 0.03)
+
+    return covered

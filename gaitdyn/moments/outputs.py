@@ -3,7 +3,8 @@
 The output folder holds
 
 ``moments.csv``
-    time (s) and every time series of :attr:`MomentsResult.columns` (names carry units and signs);
+    time (s) and every time series of :attr:`MomentsResult.columns` (names carry units and signs;
+    a leg's kinetic columns are NaN over a stance off the plates: :mod:`gaitdyn.moments.stances`);
 ``cycles.csv``
     each variable over the gait cycle (0-100 %, 101 rows): mean and SD per side over the cycles
     (moments and ground reactions only over the cycles whose stance lies on a plate, and up to
@@ -44,15 +45,10 @@ from gaitdyn.io import atomic_write, output_dir
 from gaitdyn.mocap.events import nan_mean_sd, normalise_cycle
 from gaitdyn.mocap.opensim import Table, write_sto
 from gaitdyn.moments.options import SETTINGS_FILE, write_settings
+from gaitdyn.moments.stances import is_kinetic
 from gaitdyn.trajectory import Trajectory
 
 __all__ = ["cycle_curves", "write_files", "write_outputs"]
-
-
-def _is_kinetic(name: str) -> bool:
-    """Moments, reactions and ground loads: only over cycles whose stance is on a plate."""
-    col = parse_column(name)
-    return col.subject in ("grf", "cop") or "moment" in col.quantity or col.quantity.startswith("reaction")
 
 
 def _kinetic_row(time, series, cycle) -> np.ndarray:
@@ -74,7 +70,7 @@ def cycle_curves(result) -> dict[str, dict[str, np.ndarray]]:
         side = parse_column(name).side
         if side not in result.sides:
             continue
-        if _is_kinetic(name):
+        if is_kinetic(name):
             rows = [_kinetic_row(result.time, series, c) for c in result.cycles_of(side) if c.stride_ok and c.on_plate]
         else:
             rows = [normalise_cycle(result.time, series, c.start, c.end) for c in result.cycles_of(side) if c.stride_ok]

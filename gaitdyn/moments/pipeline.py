@@ -21,7 +21,8 @@ Steps (each a library call of :mod:`gaitdyn.mocap` or :mod:`gaitdyn.dynamics`):
 7. inverse dynamics (Pinocchio RNEA) -> joint moments, reactions, segment accelerations;
 8. gait events (plates; the file's own events where a foot is off the plates; Zeni's marker method
    where neither says), cycles normalised to 0-100 %; kinetics only over cycles whose stance lies
-   on a plate.
+   on a plate, and NaN in a leg's kinetic time series over its stances off the plates
+   (:mod:`gaitdyn.moments.stances`).
 
 The choices are one :class:`~gaitdyn.moments.options.MomentsOptions`; the result is a
 :class:`~gaitdyn.moments.result.MomentsResult`. Sign conventions of the outputs
@@ -64,11 +65,12 @@ from gaitdyn.mocap.readers import read_trial
 from gaitdyn.mocap.trial import Event, Trial, centre_of_pressure
 from gaitdyn.models import load, read_urdf
 from gaitdyn.moments import opensim_inputs
-from gaitdyn.moments.contacts import FootLoads, assign_plates
+from gaitdyn.moments.contacts import FootLoads, assign_plates, plate_cover
 from gaitdyn.moments.options import MODELS, MomentsOptions
 from gaitdyn.moments.planar import MODEL_KINDS, model_segment_angles, scale_to_landmarks
 from gaitdyn.moments.result import Cycle, MomentsResult
 from gaitdyn.moments.sanity import check_result_columns
+from gaitdyn.moments.stances import mask_unmeasured, unmeasured_stances
 from gaitdyn.processing import filters
 
 __all__ = ["MODELS", "MomentsResult", "compute_moments", "compute_moments_opensim", "foot_contact"]
@@ -138,24 +140,6 @@ def _mid_hip(lm: dict) -> np.ndarray:
     return 0.5 * (lm[Side.RIGHT]["hip"] + lm[Side.LEFT]["hip"])
 
 
-def _plate_cover(loads: FootLoads, time):
-    """``covered(start, foot_off)``: whether one clean plate contact covers the stance (within 30 ms).
-
-    The clean contacts sorted by start, with the running maximum of their ends: a contact starting
-    by ``start + 0.03`` and ending at ``foot_off - 0.03`` or later exists when the latest end among
-    those starting in time reaches that far (a binary search per cycle, not a scan of every contact).
-    """
-    clean = sorted((time[a], time[b]) for _, a, b, ok in loads.contacts if ok)
-    starts = np.array([c[0] for c in clean])
-    ends = np.maximum.accumulate([c[1] for c in clean]) if clean else np.array([])
-
-    def covered(start: float, foot_off: float | None) -> bool:
-        i = np.searchsorted(starts, start + 0.03, side="right") - 1
-        return foot_off is not None and i >= 0 and bool(ends[i] >= foot_off - 0.03)
-
-    return covered
-
-
 def _cycles(events, loads, time, sides, notes: list, cutoff) -> tuple[Cycle, ...]:
     """Every side's cycles; one more than 10 % off the median stride is flagged, with a note.
 
@@ -170,7 +154,7 @@ def _cycles(events, loads, time, sides, notes: list, cutoff) -> tuple[Cycle, ...
         except NoGaitCycleError:
             continue
         offs = np.sort([e.time for e in events if e.label == "Foot Off" and e.context == side])
-        covered = _plate_cover(loads[side], time)
+        covered = plate_cover(loads[side], time)
         starts = np.array(sorted(time[a] for _, a, _, ok in loads[side].contacts if ok))
         for t0, t1 in cyc:
             i = np.searchsorted(offs, t0, side="right")  # the first foot off after the strike, if before the next
@@ -434,6 +418,12 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
                **_ground_columns(loads, sides)}
     check_result_columns(trial.time, columns, "the force plates' calibration (FORCE_PLATFORM:CAL_MATRIX, "
                          "ANALOG:SCALE, OFFSET, GEN_SCALE) and the markers")
+    unmeasured = unmeasured_stances(events, loads, trial.time, all_sides, response_time(options.cutoff))
+    columns = mask_unmeasured(columns, inverse, trial.time, unmeasured)
+    for s in sides:
+        for a, b in unmeasured[s]:
+            notes.append(f"{s.value}: stance off the plates, its leg's kinetics are NaN over {a:.2f}-{b:.2f} s "
+                         "(no plate measured its load)")
     cycles = _cycles(events, loads, trial.time, sides, notes, options.cutoff)
     for s in sides:
         mine = [c for c in cycles if c.side is s]

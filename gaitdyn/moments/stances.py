@@ -1,0 +1,111 @@
+"""Stances off the force plates: where a leg's kinetics are not known, made NaN rather than left wrong.
+
+A foot standing on the floor beside the plates carries up to a body weight that no plate measures.
+Inverse dynamics with a zero load there gives that leg's moments and reactions as if it were in
+swing: numbers of the right size that are wrong (a stance knee extensor moment of 0.5 N·m/kg comes
+out near zero). So, per side, every stance (a foot strike to the next foot off, from the trial's
+events) that no plate contact of that foot covers (:func:`gaitdyn.moments.contacts.plate_cover`:
+a clean contact, or one cut by the trial's start or end, from the strike to the foot off within
+30 ms) makes that side's kinetic columns (joint moments, joint reactions, ground reaction and
+centre of pressure) NaN over the stance, widened on both sides by the low-pass filter's response
+(:func:`gaitdyn.mocap.plate_filter.response_time`: the filtered kinematics feel the unmeasured
+impact that long before the strike and the push-off that long after the foot off). The moments of
+the other leg are untouched: a leg's joint moments depend only on the loads distal to it.
+
+Examples
+--------
+>>> stance_spans([1.0, 2.1], [1.6], 0.0, 3.0)
+[(1.0, 1.6), (2.1, 3.0)]
+>>> stance_spans([1.0], [0.4, 1.6], 0.0, 3.0)
+[(0.0, 0.4), (1.0, 1.6)]
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gaitdyn.conventions import parse_column, parse_joint
+from gaitdyn.moments.contacts import plate_cover
+
+__all__ = ["is_kinetic", "mask_unmeasured", "stance_spans", "unmeasured_stances"]
+
+
+def is_kinetic(name: str) -> bool:
+    """Whether a result column depends on the ground loads: moments, reactions, ground reaction, CoP."""
+    col = parse_column(name)
+    return col.subject in ("grf", "cop") or "moment" in col.quantity or col.quantity.startswith("reaction")
+
+
+def stance_spans(strikes, offs, t_first: float, t_last: float) -> list[tuple[float, float]]:
+    """``(start, end)`` of each stance, s: a strike to the first foot off after it.
+
+    A foot off before the first strike ends a stance that began before the trial (``t_first``); a
+    strike with no foot off after it (before the next strike) stands to the trial's end (``t_last``)
+    or the next strike.
+    """
+    strikes, offs = np.sort(np.asarray(strikes, float)), np.sort(np.asarray(offs, float))
+    spans = []
+    if offs.size and (not strikes.size or offs[0] < strikes[0]):
+        spans.append((float(t_first), float(offs[0])))
+    for k, strike in enumerate(strikes):
+        nxt = strikes[k + 1] if k + 1 < strikes.size else np.inf
+        later = offs[(offs > strike) & (offs < nxt)]
+        spans.append((float(strike), float(later[0]) if later.size else float(min(nxt, t_last))))
+    return spans
+
+
+def unmeasured_stances(events, loads, time, sides, lead: float) -> dict:
+    """Per side, the ``(from, to)`` spans (s) where its kinetics are unknown: stances off the plates ± ``lead``.
+
+    Parameters
+    ----------
+    events : list of Event
+        The trial's gait events (``Foot Strike`` / ``Foot Off``, context the side's name).
+    loads : dict of Side to FootLoads
+    time : ndarray, shape (N,)
+        s.
+    sides : iterable of Side
+    lead : float
+        s, the filter's response (0 unfiltered).
+
+    Returns
+    -------
+    dict of Side to list of (float, float)
+    """
+    out = {}
+    for side in sides:
+        strikes = [e.time for e in events if e.label == "Foot Strike" and e.context == side]
+        offs = [e.time for e in events if e.label == "Foot Off" and e.context == side]
+        covered = plate_cover(loads[side], time, cut=True)
+        spans = [(a, b) for a, b in stance_spans(strikes, offs, time[0], time[-1]) if not covered(a, b)]
+        out[side] = [(max(a - lead, float(time[0])), min(b + lead, float(time[-1]))) for a, b in spans]
+    return out
+
+
+def mask_unmeasured(columns: dict, inverse: dict, time, spans: dict) -> dict:
+    """``columns`` with each side's kinetic columns NaN over its ``spans``; ``inverse`` results likewise, in place.
+
+    In each model's inverse result the joints of that side (moments and reactions) and the root's
+    residual (it balances every load) are NaN there.
+    """
+    masks = {side: np.zeros(len(time), bool) for side in spans}
+    for side, side_spans in spans.items():
+        for a, b in side_spans:
+            masks[side] |= (time >= a) & (time <= b)
+    out = dict(columns)
+    for name, series in columns.items():
+        side = parse_column(name).side
+        if side in masks and masks[side].any() and is_kinetic(name):
+            out[name] = np.where(masks[side].reshape(-1, *[1] * (np.ndim(series) - 1)), np.nan, series)
+    for res in inverse.values():
+        any_side = np.zeros(len(time), bool)
+        for j, jn in enumerate(res.joint_names):
+            side = parse_joint(jn)[1]
+            if side in masks:
+                res.moments[masks[side], j] = np.nan
+                any_side |= masks[side]
+        for j, jn in enumerate(res.reaction_joint_names):
+            if jn != "root" and parse_joint(jn)[1] in masks:
+                res.reaction_forces[masks[parse_joint(jn)[1]], j] = np.nan
+        res.residual[any_side] = np.nan
+    return out
