@@ -96,7 +96,7 @@ def mask_unmeasured(columns: dict, inverse: dict, time, spans: dict) -> dict:
     for name, series in columns.items():
         side = parse_column(name).side
         if side in masks and masks[side].any() and is_kinetic(name):
-            out[name] = np.where(masks[side].reshape(-1, *[1] * (np.ndim(series) - 1)), np.nan, series)
+            out[name] = np.where(masks[side], np.nan, series)
     for res in inverse.values():
         any_side = np.zeros(len(time), bool)
         for j, jn in enumerate(res.joint_names):
