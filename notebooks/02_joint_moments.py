@@ -47,7 +47,13 @@ print("\n".join(result.notes))
 # The column names (`knee_r_extension_moment_Nm`) carry the same units and signs, built and read by
 # `gd.column_name` / `gd.parse_column`.
 
+# %% [markdown]
+# Where no plate measured a foot's load (a stance beside the plates), and over the trial's first
+# and last 83 ms (the 6 Hz filter's end effect), that leg's kinetics are NaN, not numbers that look
+# right: the notes above say where.
+
 # %%
+print(f"right knee moment known at {np.isfinite(result.moment('knee', 'r')).mean():.0%} of the frames")
 for cycle in result.cycles:
     if cycle.on_plate:
         sel = cycle.mask(result.time)
@@ -64,4 +70,5 @@ for cycle in result.cycles:
 paths = result.save(folder / "moments")
 for kind, path in paths.items():
     print(f"{kind:12s} {path.name}")
-assert np.isfinite(result.moment("knee", "r")).all()
+assert all(np.isfinite(result.moment("knee", c.side)[c.mask(result.time) & (result.time <= c.kinetics_until)]).all()
+           for c in result.cycles if c.on_plate)

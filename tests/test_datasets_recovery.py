@@ -116,8 +116,8 @@ def test_a_leg_standing_off_the_plates_has_no_kinetics_in_moments_csv(written, t
     """Wherever the gait lab's truth has a foot carrying load that no plate measures, that leg's
     moments, reactions and ground reaction in ``moments.csv`` are NaN, and the console says so;
     wherever they are numbers, they are within 0.3 N m/kg of the truth (measured: at most 0.21, at
-    heel strikes), away from the trial's first and last 83 ms (the filter's end effect: up to 0.36
-    there, not addressed here). Before, the leg came out as if in swing there, without a word:
+    heel strikes); the trial's first and last 83 ms are NaN too (the filter's end effect: up to 0.36
+    there). Before, the leg came out as if in swing there, without a word:
     the demo's left hip, knee and ankle moments 1.25, 0.62 and 1.41 N m/kg off the truth."""
     import numpy as np
 
@@ -136,7 +136,8 @@ def test_a_leg_standing_off_the_plates_has_no_kinetics_in_moments_csv(written, t
         masked += unmeasured.sum()
         known = np.isfinite(result.columns[f"knee_{k}_extension_moment_Nm"])
         assert known.mean() > 0.6
-        known &= (result.time >= result.time[0] + 1 / 12) & (result.time <= result.time[-1] - 1 / 12)
+        ends = (result.time < result.time[0] + 1 / 12 - 1e-9) | (result.time > result.time[-1] - 1 / 12 + 1e-9)
+        assert not known[ends].any()
         for joint, (_, sign) in MOMENT_SIGNS.items():
             true = sign * np.interp(result.time, truth["time_s"], truth[f"{joint}_{k}_tau_Nm"])
             error = np.abs(result.moment(joint, side) - true)[known] / result.mass

@@ -4,7 +4,8 @@ The output folder holds
 
 ``moments.csv``
     time (s) and every time series of :attr:`MomentsResult.columns` (names carry units and signs;
-    a leg's kinetic columns are NaN over a stance off the plates: :mod:`gaitdyn.moments.stances`);
+    a leg's kinetic columns are NaN over a stance off the plates, and all of them over the trial's
+    first and last 1 / (2 cutoff): :mod:`gaitdyn.moments.stances`);
 ``cycles.csv``
     each variable over the gait cycle (0-100 %, 101 rows): mean and SD per side over the cycles
     (moments and ground reactions only over the cycles whose stance lies on a plate, and up to

@@ -70,7 +70,7 @@ from gaitdyn.moments.options import MODELS, MomentsOptions
 from gaitdyn.moments.planar import MODEL_KINDS, model_segment_angles, scale_to_landmarks
 from gaitdyn.moments.result import Cycle, MomentsResult
 from gaitdyn.moments.sanity import check_result_columns
-from gaitdyn.moments.stances import mask_unmeasured, unmeasured_stances
+from gaitdyn.moments.stances import mask_unmeasured, trial_ends, unmeasured_stances
 from gaitdyn.processing import filters
 
 __all__ = ["MODELS", "MomentsResult", "compute_moments", "compute_moments_opensim", "foot_contact"]
@@ -418,12 +418,16 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
                **_ground_columns(loads, sides)}
     check_result_columns(trial.time, columns, "the force plates' calibration (FORCE_PLATFORM:CAL_MATRIX, "
                          "ANALOG:SCALE, OFFSET, GEN_SCALE) and the markers")
-    unmeasured = unmeasured_stances(events, loads, trial.time, all_sides, response_time(options.cutoff))
-    columns = mask_unmeasured(columns, inverse, trial.time, unmeasured)
+    lead = response_time(options.cutoff)
+    unmeasured = unmeasured_stances(events, loads, trial.time, all_sides, lead)
+    ends = trial_ends(trial.time, lead)
+    columns = mask_unmeasured(columns, inverse, trial.time, {s: unmeasured[s] + ends for s in all_sides})
     for s in sides:
         for a, b in unmeasured[s]:
             notes.append(f"{s.value}: stance off the plates, its leg's kinetics are NaN over {a:.2f}-{b:.2f} s "
                          "(no plate measured its load)")
+    if ends:
+        notes.append(f"kinetics NaN over the trial's first and last {1000 * lead:.0f} ms (the filter's end effect)")
     cycles = _cycles(events, loads, trial.time, sides, notes, options.cutoff)
     for s in sides:
         mine = [c for c in cycles if c.side is s]

@@ -12,6 +12,11 @@ centre of pressure) NaN over the stance, widened on both sides by the low-pass f
 impact that long before the strike and the push-off that long after the foot off). The moments of
 the other leg are untouched: a leg's joint moments depend only on the loads distal to it.
 
+The first and last ``lead`` of the trial are NaN for both legs too: there the filtered and
+differentiated coordinates have the filter's end effect (in the demo trial the swinging right leg's
+hip moment 0.28 and 0.36 N·m/kg off its truth at the first and last frames, against at most 0.21
+anywhere else).
+
 Examples
 --------
 >>> stance_spans([1.0, 2.1], [1.6], 0.0, 3.0)
@@ -27,7 +32,7 @@ import numpy as np
 from gaitdyn.conventions import parse_column, parse_joint
 from gaitdyn.moments.contacts import plate_cover
 
-__all__ = ["is_kinetic", "mask_unmeasured", "stance_spans", "unmeasured_stances"]
+__all__ = ["is_kinetic", "mask_unmeasured", "stance_spans", "trial_ends", "unmeasured_stances"]
 
 
 def is_kinetic(name: str) -> bool:
@@ -80,6 +85,13 @@ def unmeasured_stances(events, loads, time, sides, lead: float) -> dict:
         spans = [(a, b) for a, b in stance_spans(strikes, offs, time[0], time[-1]) if not covered(a, b)]
         out[side] = [(max(a - lead, float(time[0])), min(b + lead, float(time[-1]))) for a, b in spans]
     return out
+
+
+def trial_ends(time, lead: float) -> list[tuple[float, float]]:
+    """The trial's first and last ``lead`` (s), where the filter's end effect is; none when ``lead`` is 0."""
+    if lead <= 0:
+        return []
+    return [(float(time[0]), float(time[0]) + lead), (float(time[-1]) - lead, float(time[-1]))]
 
 
 def mask_unmeasured(columns: dict, inverse: dict, time, spans: dict) -> dict:
