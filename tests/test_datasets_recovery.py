@@ -144,7 +144,7 @@ def test_a_leg_standing_off_the_plates_has_no_kinetics_in_moments_csv(written, t
             print(f"{joint}_{k}: largest error where known {error.max():.3f} N m/kg")
             assert error.max() < 0.3, (joint, k, error.max())
     assert masked > 20  # the demo's left foot stands off the plates at its first and last stances
-    assert sum("stance off the plates" in n for n in result.notes) >= 2
+    assert any("Left: 2 stance(s) off the plates" in n for n in result.notes)
     out = tmp_path / "res"
     result.save(out)
     table = np.genfromtxt(out / "moments.csv", delimiter=",", names=True)

@@ -423,9 +423,10 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
     ends = trial_ends(trial.time, lead)
     columns = mask_unmeasured(columns, inverse, trial.time, {s: unmeasured[s] + ends for s in all_sides})
     for s in sides:
-        for a, b in unmeasured[s]:
-            notes.append(f"{s.value}: stance off the plates, its leg's kinetics are NaN over {a:.2f}-{b:.2f} s "
-                         "(no plate measured its load)")
+        if unmeasured[s]:
+            spans = ", ".join(f"{a:.2f}-{b:.2f}" for a, b in unmeasured[s])
+            notes.append(f"{s.value}: {len(unmeasured[s])} stance(s) off the plates: this leg's kinetics are NaN over "
+                         f"{spans} s (no plate measured its load)")
     if ends:
         notes.append(f"kinetics NaN over the trial's first and last {1000 * lead:.0f} ms (the filter's end effect)")
     cycles = _cycles(events, loads, trial.time, sides, notes, options.cutoff)
