@@ -21,8 +21,8 @@ Steps (each a library call of :mod:`gaitdyn.mocap` or :mod:`gaitdyn.dynamics`):
 7. inverse dynamics (Pinocchio RNEA) -> joint moments, reactions, segment accelerations;
 8. gait events (plates; the file's own events where a foot is off the plates; Zeni's marker method
    where neither says), cycles normalised to 0-100 %; kinetics only over cycles whose stance lies
-   on a plate, and NaN in a leg's kinetic time series over its stances off the plates
-   (:mod:`gaitdyn.moments.stances`).
+   on a plate, and NaN in a leg's kinetic time series over its stances off the plates and over
+   the trial's first and last 1 / (2 cutoff) (:mod:`gaitdyn.moments.stances`).
 
 The choices are one :class:`~gaitdyn.moments.options.MomentsOptions`; the result is a
 :class:`~gaitdyn.moments.result.MomentsResult`. Sign conventions of the outputs

@@ -83,7 +83,8 @@ def unmeasured_stances(events, loads, time, sides, lead: float) -> dict:
         offs = [e.time for e in events if e.label == "Foot Off" and e.context == side]
         covered = plate_cover(loads[side], time, cut=True)
         spans = [(a, b) for a, b in stance_spans(strikes, offs, time[0], time[-1]) if not covered(a, b)]
-        out[side] = [(max(a - lead, float(time[0])), min(b + lead, float(time[-1]))) for a, b in spans]
+        clipped = [(max(a - lead, float(time[0])), min(b + lead, float(time[-1]))) for a, b in spans]
+        out[side] = [(a, b) for a, b in clipped if b > a]  # an event outside the kept frames spans none
     return out
 
 
