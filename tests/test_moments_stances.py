@@ -37,9 +37,11 @@ def test_only_the_stances_no_plate_covers_are_unknown_widened_by_the_lead():
     # a contact shared with the other foot (not clean) covers nothing
     spans = unmeasured_stances(events, {right: _loads((0, 49, 112, False))}, TIME, [right], lead=0.0)
     assert spans[right] == [(0.5, 1.1), (1.6, 2.2)]
-    # one cut by the trial's end covers the stance it ends
-    spans = unmeasured_stances(_events(right, [2.5], []), {right: _loads((0, 249, 300, False))}, TIME, [right], 0.0)
-    assert spans[right] == []
+    # one cut by the trial's end covers the stance it ends, unless the other foot shares its plate
+    cut = _loads((0, 249, 300, False))
+    assert unmeasured_stances(_events(right, [2.5], []), {right: cut}, TIME, [right], 0.0)[right] == []
+    cut.shared.append((0, 249, 300))
+    assert unmeasured_stances(_events(right, [2.5], []), {right: cut}, TIME, [right], 0.0)[right] == [(2.5, 3.0)]
     # events outside the kept frames span nothing
     spans = unmeasured_stances(_events(right, [3.4], [3.9]), {right: _loads()}, TIME, [right], lead=1 / 12)
     assert spans[right] == []

@@ -35,12 +35,16 @@ class FootLoads:
         N m, about the centre of pressure; zero where unloaded.
     contacts : list of (int, int, int, bool)
         ``(plate index, first frame, last frame, clean)`` of each plate contact.
+    shared : list of (int, int, int)
+        ``(plate index, first frame, last frame)`` of the contacts where the other foot stands on
+        the plate too (not clean whether or not the trial cuts them).
     """
 
     force: np.ndarray
     cop: np.ndarray
     free_moment: np.ndarray
     contacts: list = field(default_factory=list)
+    shared: list = field(default_factory=list)
 
     @property
     def loaded(self) -> np.ndarray:
@@ -130,6 +134,8 @@ def assign_plates(plates, lm: dict, rate: float, *, sides=("Right", "Left")) -> 
             weight[side][sl] += plate.force[sl, 1]
             weighted[side][sl] += plate.force[sl, 1:2] * plate.cop[sl]
             loads.contacts.append((k, int(a), int(b), bool(clean)))
+            if crowded:
+                loads.shared.append((k, int(a), int(b)))
     for s in sides:
         on = weight[s] > 0
         out[s].cop[on] = weighted[s][on] / weight[s][on, None]
@@ -142,8 +148,8 @@ def plate_cover(loads: FootLoads, time, *, cut: bool = False):
     """``covered(start, foot_off)``: whether one clean plate contact covers the stance (within 30 ms).
 
     With ``cut``, a contact that is not clean only because it starts at the trial's first frame or
-    ends at its last counts too (its load is measured; that no other foot shares its plate is then
-    not established).
+    ends at its last counts too (its load is measured); one the other foot shares
+    (:attr:`FootLoads.shared`) never does.
 
     The contacts sorted by start, with the running maximum of their ends: a contact starting by
     ``start + 0.03`` and ending at ``foot_off - 0.03`` or later exists when the latest end among
@@ -157,7 +163,8 @@ def plate_cover(loads: FootLoads, time, *, cut: bool = False):
     (True, False, False)
     """
     last = len(time) - 1
-    kept = sorted((time[a], time[b]) for _, a, b, ok in loads.contacts if ok or (cut and (a == 0 or b == last)))
+    kept = sorted((time[a], time[b]) for k, a, b, ok in loads.contacts
+                  if ok or (cut and (a == 0 or b == last) and (k, a, b) not in loads.shared))
     starts = np.array([c[0] for c in kept])
     ends = np.maximum.accumulate([c[1] for c in kept]) if kept else np.array([])
 

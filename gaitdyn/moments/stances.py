@@ -5,8 +5,8 @@ Inverse dynamics with a zero load there gives that leg's moments and reactions a
 swing: numbers of the right size that are wrong (a stance knee extensor moment of 0.5 N·m/kg comes
 out near zero). So, per side, every stance (a foot strike to the next foot off, from the trial's
 events) that no plate contact of that foot covers (:func:`gaitdyn.moments.contacts.plate_cover`:
-a clean contact, or one cut by the trial's start or end, from the strike to the foot off within
-30 ms) makes that side's kinetic columns (joint moments, joint reactions, ground reaction and
+a clean contact, or one the trial's start or end cuts and no other foot shares, from the strike
+to the foot off within 30 ms) makes that side's kinetic columns (joint moments, joint reactions, ground reaction and
 centre of pressure) NaN over the stance, widened on both sides by the low-pass filter's response
 (:func:`gaitdyn.mocap.plate_filter.response_time`: the filtered kinematics feel the unmeasured
 impact that long before the strike and the push-off that long after the foot off). The moments of
