@@ -26,6 +26,8 @@ DRIVER = r"""
 import json, os, signal, sys, traceback
 from gaitdyn.cli import build_parser, main
 build_parser()  # import every subcommand once: each forked run starts warm
+# and what `gaitdyn moments` imports only when it runs (the command modules import it lazily)
+import gaitdyn.moments.outputs, gaitdyn.moments.pipeline, gaitdyn.viz, gaitdyn.viz.moments_plots
 while line := sys.stdin.readline():
     job = json.loads(line)
     if "wait" in job:
