@@ -45,8 +45,8 @@ import numpy as np
 
 from gaitdyn.conventions import Side
 from gaitdyn.errors import FileFormatError
-from gaitdyn.mocap.c3d_block import read_block, read_header, read_parameters
-from gaitdyn.mocap.c3d_check import check_c3d, check_parameters, check_plate_geometry
+from gaitdyn.mocap.c3d_block import read_block, read_head
+from gaitdyn.mocap.c3d_check import check_parameters, check_plate_geometry
 from gaitdyn.mocap.forceplates import plate_wrenches
 from gaitdyn.mocap.labels import LENGTH_UNITS, missing_if_damaged, unique_labels
 from gaitdyn.mocap.trial import Event, ForcePlate, Trial, centre_of_pressure
@@ -76,18 +76,6 @@ def _all_labels(params, group, used):
     labels = labels[:used]
     labels += [""] * (used - len(labels))
     return labels
-
-
-def _check_magic(path: Path):
-    if not path.is_file():
-        raise FileFormatError(f"{path}: no such file; give the path of a .c3d file")
-    with open(path, "rb") as fh:
-        head = fh.read(512)
-    if len(head) < 512 or head[1] != 0x50:
-        raise FileFormatError(
-            f"{path}: not a C3D file (byte 2 of the header is not 0x50); "
-            "check the file name or re-export it from the capture software"
-        )
 
 
 def _events(params) -> list[Event]:
@@ -202,11 +190,9 @@ def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
 
 def _open(path: Path):
     """The file's parameters, its points (N, used, 3) and analogs (channels, samples), first frame."""
-    check_c3d(path)
-    _check_magic(path)
-    params = read_parameters(path)
+    params, header = read_head(path)  # checked record by record first (c3d_check)
     unit = str((_param(params, "POINT", "UNITS", ["mm"]) or ["mm"])[0]).strip() or "mm"
-    check_parameters(params, read_header(path), str(path), LENGTH_UNITS.get(unit, 1e-3))
+    check_parameters(params, header, str(path), LENGTH_UNITS.get(unit, 1e-3))
     if _scalar(params, "POINT", "RATE") is None or _scalar(params, "POINT", "RATE") <= 0:
         raise FileFormatError(f"{path}: POINT:RATE is missing or not positive")
     xyz, analogs, first = read_block(path, params)

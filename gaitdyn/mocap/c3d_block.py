@@ -31,7 +31,7 @@ import numpy as np
 from gaitdyn.errors import FileFormatError
 from gaitdyn.mocap.c3d_check import checked_section, iter_records
 
-__all__ = ["read_block", "read_header", "read_parameters", "frame_count"]
+__all__ = ["read_block", "read_head", "read_header", "read_parameters", "frame_count"]
 
 _TYPES = {1: "i1", 2: "i2", 4: "f4"}
 
@@ -124,6 +124,17 @@ def read_header(path) -> dict:
     100.0
     """
     head, section, endian = checked_section(path)
+    return _header(head, section, endian)
+
+
+def read_head(path) -> tuple[dict, dict]:
+    """``(read_parameters(path), read_header(path))``, the file's first blocks read and checked once."""
+    path = Path(path)
+    head, section, endian = checked_section(path)
+    return _parameters(head, section, endian, path), _header(head, section, endian)
+
+
+def _header(head: bytes, section: bytes, endian: str) -> dict:
     points, per_frame, first, last = struct.unpack(endian + "HHHH", head[2:10])
     by_frame = struct.unpack(endian + "H", head[18:20])[0]
     rate = float(_words(head[20:24], "f", section[3], 1)[0])
@@ -150,7 +161,10 @@ def read_parameters(path) -> dict:
     array([100.])
     """
     path = Path(path)
-    head, section, endian = checked_section(path)
+    return _parameters(*checked_section(path), path)
+
+
+def _parameters(head: bytes, section: bytes, endian: str, path: Path) -> dict:
     proc = section[3]
     groups, names, pending = {}, {}, []
     try:
@@ -225,7 +239,9 @@ def read_block(path, params):
     pts = raw[:, :4 * n_points].reshape(n, n_points, 4)
     xyz = np.empty((n_points, n, 3))  # each point's (n, 3) samples contiguous: the reader keeps them as they are
     xyz[:] = pts[..., :3].transpose(1, 0, 2)
-    xyz *= abs(scale) if kind == "i2" else dec
+    factor = abs(scale) if kind == "i2" else dec
+    if factor != 1.0:  # IEEE floats are positions as stored
+        xyz *= factor
     xyz = xyz.transpose(1, 0, 2)
     xyz[(pts[..., 3] < 0) | (pts[..., :3] == 0).all(axis=2)] = np.nan
     an_raw = raw[:, 4 * n_points:]
