@@ -242,11 +242,14 @@ def test_sigint_stops_a_run_a_shell_started_in_the_background(lab_trial, tmp_pat
     pid = int(sh.stdout.readline())
     bit = 1 << (signal.SIGINT - 1)
     ignored, end = False, time.monotonic() + 120
-    # The shell echoes $! right after its fork, maybe before the child has set SIGINT to ignored and
-    # exec'd: look at the mask only once the process is Python, until gaitdyn has installed its handler.
-    while not _signal_mask(pid, "SigCgt") & bit:
+    # The shell echoes $! right after its fork: until the child has exec'd, it is a copy of the shell,
+    # with the shell's own SIGINT handling (caught, on a loaded machine, and the signal lost there).
+    # Look at the masks only once the process is Python, until gaitdyn has installed its handler.
+    while True:
         assert time.monotonic() < end and sh.poll() is None, "gaitdyn never caught SIGINT"
         if Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")[0] == os.fsencode(sys.executable):
+            if _signal_mask(pid, "SigCgt") & bit:
+                break
             ignored = ignored or bool(_signal_mask(pid, "SigIgn") & bit)
         time.sleep(0.002)
     assert ignored, "the shell did not start the job with SIGINT ignored"
