@@ -11,7 +11,7 @@ def written(synthetic_files):
     return synthetic_files
 
 
-@pytest.mark.xfail(strict=True, reason="measured (noise-free, unfiltered): hip 5.5, knee 5.0, ankle 0.7 % RMS of peak, "
+@pytest.mark.xfail(strict=True, reason="measured (noise-free, unfiltered): hip 5.2, knee 4.0, ankle 0.6 % RMS of peak, "
                    "the error at heel strike: the trial's 40-node solution has node accelerations that its positions "
                    "do not carry (test_datasets_synthetic's momentum xfail)")
 def test_unfiltered_pipeline_recovers_the_noise_free_truth(tmp_path):
@@ -23,8 +23,8 @@ def test_unfiltered_pipeline_recovers_the_noise_free_truth(tmp_path):
     assert len(errors) == 6 and max(errors.values()) < 1.5
 
 
-@pytest.mark.xfail(strict=True, reason="measured at 6 Hz: hip 5.0, knee 7.3, ankle 2.3 % RMS of peak "
-                   "(left; right 4.4, 6.6, 2.3), at heel strike "
+@pytest.mark.xfail(strict=True, reason="measured at 6 Hz: hip 3.9, knee 6.4, ankle 1.7 % RMS of peak "
+                   "(worst of the two sides), at heel strike "
                    "and toe-off, where the trial's truth has the sharp transients of its 40-node solution")
 def test_default_filtering_recovers_the_truth_to_3_percent(written):
     errors = recovery_errors(gd.compute_moments(written["c3d"]), read_truth(written["truth"]))

@@ -118,7 +118,7 @@ def test_grf_balances_the_solutions_accelerations(trial):
     assert np.abs(trial.residual[:, :2]).max() < 0.02 * bw
 
 
-@pytest.mark.xfail(strict=True, reason="measured: |GRF - m(a_com - g)| 3.1 % BW RMS, 20 % BW at heel strike, a_com "
+@pytest.mark.xfail(strict=True, reason="measured: |GRF - m(a_com - g)| 2.2 % BW RMS, 15 % BW at heel strike, a_com "
                    "from the recorded positions: the 40-node trapezoidal solution does not resolve the stiff "
                    "contact at heel strike (its node accelerations oscillate; see the ABA check), so positions "
                    "between the nodes cannot carry the forces' momentum; Hermite-Simpson or more nodes would")

@@ -47,8 +47,9 @@ def test_rnea_reproduces_the_solution_torques_at_the_nodes(tracking):
 
 
 @pytest.mark.xfail(strict=True, reason="trapezoidal collocation at 40 nodes (h = 13 ms) does not resolve the "
-                   "stiff contact mode of the light foot (period ~20 ms): measured 36 deg off the solution after 0.2 s "
-                   "(158 deg before the double-support and torque-rate terms)")
+                   "stiff contact of the light foot: measured 15.7 deg off the solution after 0.2 s, mostly the left "
+                   "(swing) ankle from its toe-off at 0.08 s, then the right knee (36 deg before the reference's "
+                   "foot-flat angle was fixed; 4.6 deg at 80 nodes then, whose solve converged only from a warm start)")
 def test_aba_forward_simulation_follows_the_solution_for_0_2_s(tracking):
     sim = forward_simulation(tracking, 0.2)
     print(f"ABA driven by the solution's torques: max angle error {sim['max_angle_error_deg']:.2f} deg over 0.2 s")
@@ -73,6 +74,24 @@ def test_resampled_gait_is_periodic_and_left_right_symmetric(tracking):
     assert np.abs(half.foot_loads().force["r"] - first.foot_loads().force["l"]).max() < 1e-6
 
 
+def test_fore_aft_zero_crossings_count_phases_beyond_the_floor():
+    """A sign change counts only between excursions beyond ±floor (BW): a touchdown blip is no phase."""
+    from gaitdyn.optimal.figures import _zero_crossings
+
+    t = np.linspace(0.001, 0.999, 500)  # no sample exactly at zero force
+    fx = -0.15 * np.sin(2 * np.pi * t)  # braking, then propulsion: one crossing at mid-stance
+    assert _zero_crossings(fx, 0.01) == 1
+    blip = fx.copy()
+    blip[:6] = 0.003  # +0.3 % BW for the first samples at the heel's touchdown
+    assert _zero_crossings(blip, 0.0) == 2 and _zero_crossings(blip, 0.01) == 1
+    dip = fx.copy()
+    dip[350:360] = -0.004  # propulsion that dips just below zero and rises again: within the floor
+    assert _zero_crossings(dip, 0.0) == 3 and _zero_crossings(dip, 0.01) == 1
+    three = fx.copy()
+    three[350:360] = -0.05  # a braking spike within propulsion: two more crossings
+    assert _zero_crossings(three, 0.01) == 3
+
+
 def test_solution_stays_within_joint_limits_and_the_contact_deformation(figures):
     assert figures["within_limits"]
     assert figures["max_penetration_m"] <= 0.0105
@@ -89,6 +108,22 @@ def test_tracking_gait_figures_within_the_normative_ranges(figures):
     assert 55 <= figures["swing_knee_flexion_deg"] <= 70
     assert figures["fore_aft_zero_crossings"] == 1  # braking, then propulsion
     assert 0.1 <= figures["braking_bw"] <= 0.3 and 0.1 <= figures["propulsion_bw"] <= 0.3
+
+
+def test_the_forefoot_lands_in_the_loading_response_and_the_heel_rises_in_terminal_stance(tracking):
+    """Foot flat and heel off at normal times (Perry & Burnfield 2010: forefoot contact at about 8 %
+    of the stride, heel rise at 30-40 %): the right forefoot carries 5 % of body weight by 15 % of
+    the stride, and the heel keeps 5 % until at least 30 %."""
+    from gaitdyn.optimal.figures import _stride_from_strike
+
+    smp, _, win = _stride_from_strike(tracking, 500.0, 20.0)
+    heel, forefoot = (smp.point_forces[win, tracking.nodes.frames.index(f), 1] / tracking.problem.weight
+                      for f in ("heel_r", "mth_r"))
+    pct = np.arange(heel.size) / heel.size * 100.0
+    landed = pct[np.argmax(forefoot >= 0.05)]
+    rise = pct[np.argmax((pct > 5) & (heel < 0.05))]
+    print(f"\nforefoot loaded from {landed:.1f} %, heel unloaded from {rise:.1f} % of the stride")
+    assert landed <= 15.0 and 30.0 <= rise <= 45.0
 
 
 def test_tracking_gait_meets_the_remaining_figures(figures):

@@ -2,13 +2,13 @@
 
 :func:`walking_solution` is the periodic ``body7`` gait that tracks Winter's stride at a speed
 (:func:`gaitdyn.optimal.tracking.solve_tracking`): dynamically consistent by construction, with
-each foot's heel and forefoot on a smooth compliant ground. Other subjects and speeds than the
-built-in one start from the built-in solution (a warm start: from the reference's own angles the
-solver can settle on a hopping gait). Solving needs Winter (2009) Table A.1
-(the project's ``../shared/data/winter``, or ``$GAITDYN_WINTER``). The one built-in subject (1.80 m,
-72.6 kg, male, 1.3 m/s: the demo's) is also shipped solved, in ``gaitdyn/datasets/data/``, so the
-demo runs on a machine without that table; :func:`write_builtin_solution` writes that file, and a
-test solves the problem again and checks that it gives the shipped solution.
+each foot's heel and forefoot on a smooth compliant ground. Every subject and speed is solved from
+the reference's own angles (:func:`gaitdyn.optimal.tracking.reference_guess`). Solving needs
+Winter (2009) Table A.1 (the project's ``../shared/data/winter``, or ``$GAITDYN_WINTER``). The one
+built-in subject (1.80 m, 72.6 kg, male, 1.3 m/s: the demo's) is also shipped solved, in
+``gaitdyn/datasets/data/``, so the demo runs on a machine without that table;
+:func:`write_builtin_solution` writes that file, and a test solves the problem again and checks
+that it gives the shipped solution.
 
 :func:`foot_contacts` reads the stances off the feet's vertical force: a foot is loaded while it
 carries at least :data:`LOADED_N` (the smooth contact model never quite lets go; below that the
@@ -48,7 +48,7 @@ def walking_solution(height: float, mass: float, sex: str, speed: float):
     --------
     >>> sol = walking_solution(1.80, 72.6, "male", 1.3)
     >>> round(sol.stride_time, 2), sol.stats["status"]
-    (1.07, 'Solve_Succeeded')
+    (1.05, 'Solve_Succeeded')
     """
     from gaitdyn.optimal.solution import WalkingSolution
 
@@ -74,8 +74,7 @@ def solve_walking(height: float, mass: float, sex: str, speed: float):
                               f"solved, which tracks Winter's Table A.1: not found at {winter} (set GAITDYN_WINTER); "
                               f"only the built-in subject ({BUILTIN_KEY[0]} m, {BUILTIN_KEY[1]} kg, "
                               f"{BUILTIN_KEY[2]}, {BUILTIN_KEY[3]} m/s) is shipped solved")
-    warm = None if (height, mass, sex, speed) == BUILTIN_KEY else walking_solution(*BUILTIN_KEY)
-    return solve_tracking(segment_parameters(height, mass, sex), speed, reference=winter, warm_start=warm)
+    return solve_tracking(segment_parameters(height, mass, sex), speed, reference=winter)
 
 
 def write_builtin_solution(path: Path = BUILTIN) -> Path:

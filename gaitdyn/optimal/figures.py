@@ -37,7 +37,18 @@ def _stride_from_strike(sol: WalkingSolution, rate: float, threshold: float):
     return smp, loads, slice(i0, i0 + n_stride)
 
 
-def gait_figures(sol: WalkingSolution, reference=None, *, rate: float = 500.0, threshold: float = 20.0) -> dict:
+def _zero_crossings(force: np.ndarray, floor: float) -> int:
+    """Sign changes of ``force`` counted between excursions beyond ``±floor`` (a hysteresis band).
+
+    A force that comes back within the band and leaves it on the same side has not crossed zero,
+    nor does a blip that never leaves the band count as a phase.
+    """
+    signs = np.sign(force[np.abs(force) >= floor])
+    return int(np.count_nonzero(signs[1:] != signs[:-1]))
+
+
+def gait_figures(sol: WalkingSolution, reference=None, *, rate: float = 500.0, threshold: float = 20.0,
+                 floor: float = 0.01) -> dict:
     """The figures of issue 14's acceptance for one solution (see the module docstring).
 
     Parameters
@@ -49,6 +60,11 @@ def gait_figures(sol: WalkingSolution, reference=None, *, rate: float = 500.0, t
         Resampling rate, Hz.
     threshold : float
         Vertical force (N) that marks contact.
+    floor : float
+        Fore-aft force (BW) that a braking or propulsive phase must exceed to count: sign changes of
+        the fore-aft force are counted where the foot carries at least 5 % of body weight, between
+        excursions beyond ``±floor`` (1 % BW: about a force plate's resolution; a 2 N blip at the
+        heel's touchdown is not a propulsive phase).
 
     Returns
     -------
@@ -74,10 +90,7 @@ def gait_figures(sol: WalkingSolution, reference=None, *, rate: float = 500.0, t
     p1, p2 = float(st_fy[:half].max()), float(st_fy[half:].max())
     i1, i2 = int(np.argmax(st_fy[:half])), half + int(np.argmax(st_fy[half:]))
     valley = float(st_fy[i1:i2 + 1].min()) if i2 > i1 else p1
-    # sign changes of the fore-aft force where the foot carries at least 5 % of body weight
-    loaded = st_fy >= 0.05
-    signs = np.sign(st_fx[loaded])
-    crossings = int(np.count_nonzero(signs[1:] != signs[:-1]))
+    crossings = _zero_crossings(st_fx[st_fy >= 0.05], floor)
     tree = sol.problem.tree
     col = {j: tree.segment_index(f"{j}_r") for j in ("hip", "knee", "ankle")}
     s = smp.s[win]

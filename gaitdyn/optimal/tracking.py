@@ -106,9 +106,12 @@ class GaitReference:
 def winter_reference(path: str | os.PathLike) -> GaitReference:
     """The stride of Winter (2009) Table A.1 as a :class:`GaitReference` (see the module docstring).
 
-    The ankle angle is measured from the heel -> toe marker line, offset by that line's mean
-    inclination over 20-40 % of the stride (foot flat), so that 0 is the model's neutral (sole at
-    right angles to the shank).
+    The ankle angle is measured from the heel -> toe marker line, offset by that line's
+    inclination while the foot lies flat (:func:`foot_flat_angle`: 0.4 deg, over 13-20 % of the
+    stride), so that 0 is the model's neutral (sole at right angles to the shank). A mean over a
+    fixed 20-40 % (-2.0 deg) would include the heel's rise from about 22 %: it dorsiflexes the
+    whole reference by 2.4 deg, and the model's forefoot then reaches the ground only at 30 % of
+    the stride instead of 14 %.
     """
     trial = read_winter_table(Path(path))
     hs, to, hs2 = (e - 1 for e in WINTER_EVENTS)
@@ -120,8 +123,7 @@ def winter_reference(path: str | os.PathLike) -> GaitReference:
     seg = segment_angles(lm)
     stride = slice(hs, hs2 + 1)
     pct = np.linspace(0.0, 100.0, hs2 - hs + 1)
-    flat = (pct >= 20) & (pct <= 40)
-    offset = float(np.mean(seg["foot"][stride][flat]))
+    offset = foot_flat_angle(seg["foot"][stride], pct)
     hat = seg["trunk"][stride].copy()
     hat[-1] = hat[0] = 0.5 * (hat[0] + hat[-1])
     spline = CubicSpline(pct / 100.0, hat, bc_type="periodic")
@@ -136,6 +138,20 @@ def winter_reference(path: str | os.PathLike) -> GaitReference:
     duration = float(trial.time[hs2] - trial.time[hs])
     return GaitReference(pct, angles, duration, float((hip_x[hs2] - hip_x[hs]) / duration),
                          float(np.median(lengths["thigh"] + lengths["shank"])), (to - hs) / (hs2 - hs))
+
+
+def foot_flat_angle(foot: np.ndarray, percent: np.ndarray, *, window: float = 7.0, within: float = 40.0) -> float:
+    """The foot segment's angle while it lies flat: its median over the stillest ``window`` % of the stride.
+
+    Among the windows of ``window`` % that start in the first ``within`` % of the stride (from heel
+    strike), the one over which the foot's angle (rad) changes least.
+    """
+    step = percent[1] - percent[0]
+    width = max(2, int(round(window / step)) + 1)
+    starts = np.arange(0, int(np.searchsorted(percent, within)) - width + 1)
+    spans = [np.ptp(foot[i:i + width]) for i in starts]
+    i = int(starts[int(np.argmin(spans))])
+    return float(np.median(foot[i:i + width]))
 
 
 def pelvis_height(problem: HalfStride, s: np.ndarray, clearance: float = -0.003) -> np.ndarray:
@@ -191,29 +207,6 @@ def reference_guess(problem: HalfStride, reference: GaitReference, speed: float,
     return s, sd, sdd, duration
 
 
-def solution_guess(problem: HalfStride, solution: WalkingSolution, speed: float, duration: float):
-    """Initial guess from another solution's nodes (a warm start): ``(s, sd, sdd, duration)``.
-
-    Its angles are kept; the pelvis advances ``speed * duration`` as that solution's did, scaled,
-    and sits at the height that puts each node's lowest contact point on the ground
-    (:func:`pelvis_height`) on this problem's model.
-    """
-    if solution.nodes.s.shape[1] != problem.ns:
-        raise ModelError(f"a warm start needs {problem.ns} coordinates, the solution has {solution.nodes.s.shape[1]}")
-    n = problem.n_nodes
-    half = solution.resample(1, (n - 1) / solution.duration)  # its half stride on this problem's nodes
-    k = solution.duration / duration  # time scale: rates x k, accelerations x k^2
-    s, sd, sdd = half.s[:n].copy(), half.sd[:n] * k, half.sdd[:n] * k**2
-    advance = speed * duration / s[-1, 0]
-    s[:, 0] *= advance
-    sd[:, 0] *= advance
-    sdd[:, 0] *= advance
-    y = pelvis_height(problem, s)
-    sd[:, 1] *= y.mean() / s[:, 1].mean()
-    s[:, 1] = y
-    return s, sd, sdd, duration
-
-
 def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolution:
     """A :class:`WalkingSolution` from a solved :class:`Collocation`'s values and stats."""
     S, SD, SDD = (np.asarray(values[k]).T for k in ("S", "SD", "SDD"))
@@ -222,7 +215,7 @@ def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolutio
 
 def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.PathLike | None = None,
                    stride_time: float | None = None, n_nodes: int = 40, effort: float = 15.0, smoothness: float = 0.3,
-                   support: float = 5.0, torque_rate: float = 5.0, warm_start: WalkingSolution | None = None,
+                   support: float = 5.0, torque_rate: float = 5.0,
                    problem: HalfStride | None = None, verbose: bool = False) -> WalkingSolution:
     """Solve the tracking gait of a ``body7`` subject (see the module docstring).
 
@@ -262,7 +255,6 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
         raise ModelError(f"stride time must be 0.6-2.0 s, got {stride_time!r}")
     guess = reference_guess(problem, reference, speed, None if stride_time is None else stride_time / 2.0)
     half = guess[3]
-    start = guess if warm_start is None else solution_guess(problem, warm_start, speed, half)
     if not 0.3 <= half <= 1.0:
         raise ModelError(f"the reference's stride at {speed} m/s lasts {2 * half:.2f} s: outside 0.6-2.0 s")
     col = Collocation(problem, speed, (0.8 * half, 1.2 * half))
@@ -286,7 +278,7 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
     # the pelvis height that the reference angles imply with a foot on the ground: without it the
     # angles alone are tracked as well by hopping
     height = col.time_mean(((col.S[1, :] - ca.DM(guess[0][:, 1]).T) / 0.02) ** 2)
-    col.set_guess(*start)
+    col.set_guess(*guess)
     objective = track + height + effort * work + smoothness * col.force_rate() + col.slipping()
     if support:
         objective += support * double_support(col, reference.stance - 0.5)
