@@ -150,3 +150,30 @@ def test_a_leg_standing_off_the_plates_has_no_kinetics_in_moments_csv(written, t
     table = np.genfromtxt(out / "moments.csv", delimiter=",", names=True)
     assert np.array_equal(np.isnan(table["knee_l_extension_moment_Nm"]),
                           np.isnan(result.columns["knee_l_extension_moment_Nm"]))
+
+
+def test_the_opensim_round_trip_keeps_a_stance_off_the_plates_unknown(written, tmp_path):
+    """``gaitdyn moments --ik ik.mot --grf grf.mot --urdf model.urdf`` on a run's own outputs: grf.mot
+    has zeros where no plate measured a foot, which read as swing. The stances come from the model's
+    heel and toe (Zeni) where no force says, so that every frame where the truth's foot carries load
+    that no plate measures is NaN here too; elsewhere the numbers are the C3D run's."""
+    import numpy as np
+
+    from gaitdyn.moments.pipeline import compute_moments_opensim
+
+    result = gd.compute_moments(written["c3d"])
+    out = tmp_path / "res"
+    result.save(out)
+    again = compute_moments_opensim(out / "ik.mot", out / "grf.mot", out / "model.urdf", mass=result.mass)
+    truth = read_truth(written["truth"])
+    weight = result.mass * 9.80665
+    for side in result.sides:
+        k = side.code
+        true_fy = np.interp(again.time, truth["time_s"], truth[f"grf_{k}_y_N"])
+        unmeasured = (true_fy > 0.05 * weight) & (again.loads[side].force[:, 1] < 0.01 * weight)
+        for name in (f"knee_{k}_extension_moment_Nm", f"hip_{k}_reaction_Fy_N", f"ankle_{k}_plantarflexion_moment_Nm"):
+            assert np.isnan(again.columns[name][unmeasured]).all(), name
+            both = np.isfinite(again.columns[name]) & np.isfinite(result.columns[name])
+            assert both.mean() > 0.6
+            assert np.abs(again.columns[name][both] - result.columns[name][both]).max() < 1e-5, name
+    assert any("Left: 2 stance(s) off the plates" in n for n in again.notes)

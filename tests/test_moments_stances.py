@@ -67,3 +67,24 @@ def test_masking_touches_only_that_sides_kinetics():
     assert np.isnan(res.reaction_forces[inside, 1]).all() and np.isfinite(res.reaction_forces[:, 0]).all()
     assert np.isnan(res.residual[inside]).all() and np.isfinite(res.residual[~inside]).all()
     assert trial_ends(TIME, 0.0) == [] and trial_ends(TIME, 0.1) == [(0.0, 0.1), (2.9, 3.0)]
+
+
+def test_force_contacts_of_per_foot_reactions():
+    """A load running from the first frame is a contact cut by the trial (no strike, not clean); one
+    shorter than 0.1 s is noise; the others give a strike and a foot off at their first and last frames."""
+    from gaitdyn.moments.stances import force_contacts
+
+    t = np.arange(300) / 100.0
+    right, left = np.zeros((300, 3)), np.zeros((300, 3))
+    right[:50, 1] = 600.0  # cut by the trial's start
+    right[120:180, 1] = 700.0
+    left[200:205, 1] = 300.0  # 50 ms: noise
+    left[210:300, 1] = 650.0  # cut by the end
+    loads = {Side.RIGHT: FootLoads(right, np.zeros((300, 3)), np.zeros((300, 3))),
+             Side.LEFT: FootLoads(left, np.zeros((300, 3)), np.zeros((300, 3)))}
+    events = force_contacts(loads, t)
+    assert [(e.label, e.context, round(e.time, 2)) for e in events] == [
+        ("Foot Off", "Right", 0.49), ("Foot Strike", "Right", 1.2), ("Foot Off", "Right", 1.79),
+        ("Foot Strike", "Left", 2.1)]
+    assert loads[Side.RIGHT].contacts == [(0, 0, 49, False), (0, 120, 179, True)]
+    assert loads[Side.LEFT].contacts == [(1, 210, 299, False)]

@@ -70,7 +70,7 @@ from gaitdyn.moments.options import MODELS, MomentsOptions
 from gaitdyn.moments.planar import MODEL_KINDS, model_segment_angles, scale_to_landmarks
 from gaitdyn.moments.result import Cycle, MomentsResult
 from gaitdyn.moments.sanity import check_result_columns
-from gaitdyn.moments.stances import mask_unmeasured, trial_ends, unmeasured_stances
+from gaitdyn.moments.stances import force_contacts, mask_off_plate
 from gaitdyn.processing import filters
 
 __all__ = ["MODELS", "MomentsResult", "compute_moments", "compute_moments_opensim", "foot_contact"]
@@ -180,7 +180,8 @@ def _cycles(events, loads, time, sides, notes: list, cutoff) -> tuple[Cycle, ...
     return tuple(out)
 
 
-def _ankle_positions(model, q, frame):
+def _frame_positions(model, q, frame) -> np.ndarray:
+    """World position (N, 3), m, of the model's ``frame`` at each configuration of ``q``."""
     data = model.createData()
     fid = model.getFrameId(frame)
     out = np.empty((len(q), 3))
@@ -198,7 +199,7 @@ def foot_contact(model, q, lm_side, foot: FootLoads, k: str) -> ContactLoad:
     the ankle is the measured one.
     """
     shift = np.zeros((len(q), 3))
-    shift[:, :2] = _ankle_positions(model, q, f"ajc_{k}")[:, :2] - lm_side["ankle"][:, :2]
+    shift[:, :2] = _frame_positions(model, q, f"ajc_{k}")[:, :2] - lm_side["ankle"][:, :2]
     cop = foot.cop + shift
     cop[:, 2] = 0.0
     return ContactLoad(f"foot_{k}", force=foot.force, cop=cop, moment=foot.free_moment)
@@ -418,17 +419,8 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
                **_ground_columns(loads, sides)}
     check_result_columns(trial.time, columns, "the force plates' calibration (FORCE_PLATFORM:CAL_MATRIX, "
                          "ANALOG:SCALE, OFFSET, GEN_SCALE) and the markers")
-    lead = response_time(options.cutoff)
-    unmeasured = unmeasured_stances(events, loads, trial.time, all_sides, lead)
-    ends = trial_ends(trial.time, lead)
-    columns = mask_unmeasured(columns, inverse, trial.time, {s: unmeasured[s] + ends for s in all_sides})
-    for s in sides:
-        if unmeasured[s]:
-            spans = ", ".join(f"{a:.2f}-{b:.2f}" for a, b in unmeasured[s])
-            notes.append(f"{s.value}: {len(unmeasured[s])} stance(s) off the plates: this leg's kinetics are NaN over "
-                         f"{spans} s (no plate measured its load)")
-    if ends:
-        notes.append(f"kinetics NaN over the trial's first and last {1000 * lead:.0f} ms (the filter's end effect)")
+    columns = mask_off_plate(columns, inverse, trial.time, events, {s: loads[s] for s in all_sides}, sides,
+                             options.cutoff, notes)
     cycles = _cycles(events, loads, trial.time, sides, notes, options.cutoff)
     for s in sides:
         mine = [c for c in cycles if c.side is s]
@@ -449,6 +441,13 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     or ``1_`` prefixed columns; the side from an ``r_``/``l_`` prefix, else the first foot is the
     right) act on the feet at their ``ground_force_p*``. With ``cutoff`` (Hz) the coordinates and
     forces are low-pass filtered first; by default they are taken as processed already.
+
+    A foot's stances are its force above 20 N and, where no force event lies within 0.15 s, Zeni's
+    events of the model's ``heel_<s>`` and ``toe_<s>`` frames (:func:`gaitdyn.moments.stances.force_contacts`,
+    :func:`~gaitdyn.mocap.events.zeni_events`): a stance that no force covers is NaN in the kinetic
+    columns (a ``grf.mot`` has zeros where no plate measured the foot, which would read as swing),
+    widened by the filter's response and with the trial's ends only when ``cutoff`` is given (how
+    the files were filtered before is not in them).
 
     Examples
     --------
@@ -481,9 +480,30 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     columns = {}
     result = _inverse(pm, state, contacts, mass, columns)
     check_result_columns(ik_t.time, columns, f"{ik} and {grf} (inDegrees, units, every force column present)")
+    notes = ["inputs: OpenSim coordinates and ground reactions"]
+    known = force_contacts(loads, ik_t.time)
+    events = sorted(known + _model_events(pm, state.q, ik_t.time, known, tuple(loads), urdf), key=lambda e: e.time)
+    columns = mask_off_plate(columns, {"body7": result}, ik_t.time, events, loads, tuple(loads), cutoff, notes)
     return MomentsResult(ik_t.time, columns, {"body7": (text, pm)}, {"body7": state}, {"body7": result}, loads,
-                         {}, [], (), mass, float("nan"), "argument", None, tuple(loads),
-                         {s: loads[s].cop for s in loads}, ["inputs: OpenSim coordinates and ground reactions"])
+                         {}, events, (), mass, float("nan"), "argument", None, tuple(loads),
+                         {s: loads[s].cop for s in loads}, notes)
+
+
+def _model_events(pm, q, time, known, sides, urdf) -> list[Event]:
+    """Zeni's gait events of the model's heel and toe frames against its root (the mid-hip), where no
+    event of the ground reactions (``known``) is within 0.15 s: the strikes and offs of stances that
+    no force measured."""
+    missing = [f"{p}_{s.code}" for s in sides for p in ("heel", "toe") if not pm.existFrame(f"{p}_{s.code}")]
+    if missing:
+        raise ModelError(f"{urdf}: no frame {missing[0]}: a gaitdyn body7 model has heel_ and toe_ frames, which "
+                         "find the stances that no ground reaction covers")
+    pelvis = np.zeros((len(q), 3))
+    pelvis[:, :2] = q[:, :2]
+    out = []
+    for side in sides:
+        heel, toe = (_frame_positions(pm, q, f"{p}_{side.code}") for p in ("heel", "toe"))
+        out += unmatched(zeni_events(time, heel, toe, pelvis, side=side.value), known, window=0.15)
+    return out
 
 
 def _urdf_model(urdf) -> tuple[str, object]:

@@ -30,9 +30,18 @@ from __future__ import annotations
 import numpy as np
 
 from gaitdyn.conventions import parse_column, parse_joint
+from gaitdyn.mocap.plate_filter import response_time
+from gaitdyn.mocap.trial import Event
 from gaitdyn.moments.contacts import plate_cover
 
-__all__ = ["is_kinetic", "mask_unmeasured", "stance_spans", "trial_ends", "unmeasured_stances"]
+__all__ = ["force_contacts", "is_kinetic", "mask_off_plate", "mask_unmeasured", "stance_spans", "trial_ends",
+           "unmeasured_stances"]
+
+#: N: a foot's own ground reaction above this is a contact (the threshold of
+#: :func:`gaitdyn.mocap.events.plate_events`).
+CONTACT_N = 20.0
+#: s: a shorter loaded interval is noise, not a contact (as in ``plate_events``).
+MIN_CONTACT_S = 0.1
 
 
 def is_kinetic(name: str) -> bool:
@@ -86,6 +95,73 @@ def unmeasured_stances(events, loads, time, sides, lead: float) -> dict:
         clipped = [(max(a - lead, float(time[0])), min(b + lead, float(time[-1]))) for a, b in spans]
         out[side] = [(a, b) for a, b in clipped if b > a]  # an event outside the kept frames spans none
     return out
+
+
+def force_contacts(loads: dict, time) -> list[Event]:
+    """Contacts and gait events from ground reactions given per foot (an OpenSim force file), not per plate.
+
+    Each foot's intervals with a vertical force above :data:`CONTACT_N` and at least
+    :data:`MIN_CONTACT_S` long become its :attr:`~gaitdyn.moments.contacts.FootLoads.contacts`
+    (clean unless the trial's first or last frame cuts them; set in place), and their first and
+    last frames its ``Foot Strike`` and ``Foot Off`` events (none where the trial cuts them).
+
+    Parameters
+    ----------
+    loads : dict of Side to FootLoads
+    time : ndarray, shape (N,)
+        s.
+
+    Returns
+    -------
+    list of Event
+
+    Examples
+    --------
+    >>> from gaitdyn.conventions import Side
+    >>> from gaitdyn.moments.contacts import FootLoads
+    >>> t = np.arange(100) / 50.0
+    >>> f = np.zeros((100, 3)); f[20:60, 1] = 700.0
+    >>> loads = {Side.RIGHT: FootLoads(f, np.zeros((100, 3)), np.zeros((100, 3)))}
+    >>> [(e.label, e.time) for e in force_contacts(loads, t)], loads[Side.RIGHT].contacts
+    ([('Foot Strike', 0.4), ('Foot Off', 1.18)], [(0, 20, 59, True)])
+    """
+    time = np.asarray(time, float)
+    last = len(time) - 1
+    events = []
+    for index, (side, foot) in enumerate(loads.items()):
+        loaded = np.concatenate([[0], (foot.force[:, 1] > CONTACT_N).astype(np.int8), [0]])
+        edges = np.diff(loaded)
+        runs = [(int(a), int(b)) for a, b in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1,
+                                                  strict=True) if time[b] - time[a] >= MIN_CONTACT_S]
+        foot.contacts = [(index, a, b, a > 0 and b < last) for a, b in runs]
+        for a, b in runs:
+            if a > 0:
+                events.append(Event("Foot Strike", side.value, float(time[a])))
+            if b < last:
+                events.append(Event("Foot Off", side.value, float(time[b])))
+    return sorted(events, key=lambda e: e.time)
+
+
+def mask_off_plate(columns: dict, inverse: dict, time, events, loads, sides, cutoff, notes: list) -> dict:
+    """``columns`` with the kinetics NaN over each stance off the plates and the trial's ends; a note for each.
+
+    The spans are :func:`unmeasured_stances` of every side in ``loads`` and :func:`trial_ends`,
+    both widened by the filter's :func:`~gaitdyn.mocap.plate_filter.response_time` at ``cutoff``
+    (Hz, None: unfiltered); ``inverse`` is masked in place (:func:`mask_unmeasured`). Notes name
+    the spans of the ``sides`` reported.
+    """
+    lead = response_time(cutoff)
+    unmeasured = unmeasured_stances(events, loads, time, loads, lead)
+    ends = trial_ends(time, lead)
+    columns = mask_unmeasured(columns, inverse, time, {s: unmeasured[s] + ends for s in loads})
+    for s in sides:
+        if unmeasured[s]:
+            spans = ", ".join(f"{a:.2f}-{b:.2f}" for a, b in unmeasured[s])
+            notes.append(f"{s.value}: {len(unmeasured[s])} stance(s) off the plates: this leg's kinetics are NaN over "
+                         f"{spans} s (no plate measured its load)")
+    if ends:
+        notes.append(f"kinetics NaN over the trial's first and last {1000 * lead:.0f} ms (the filter's end effect)")
+    return columns
 
 
 def trial_ends(time, lead: float) -> list[tuple[float, float]]:
