@@ -112,6 +112,15 @@ def test_plate_events_are_the_gait_labs_to_a_millisecond(synthetic_trial, writte
         assert len(near) == 1 and abs(near[0].time - t) < 1e-3, (lab, t, near)
 
 
+def _unmeasured(result, truth, side):
+    """Frames where the truth's foot carries more than 5 % of body weight and the plates under 1 %."""
+    import numpy as np
+
+    weight = result.mass * 9.80665
+    true_fy = np.interp(result.time, truth["time_s"], truth[f"grf_{side.code}_y_N"])
+    return (true_fy > 0.05 * weight) & (result.loads[side].force[:, 1] < 0.01 * weight)
+
+
 def test_a_leg_standing_off_the_plates_has_no_kinetics_in_moments_csv(written, tmp_path):
     """Wherever the gait lab's truth has a foot carrying load that no plate measures, that leg's
     moments, reactions and ground reaction in ``moments.csv`` are NaN, and the console says so;
@@ -125,12 +134,10 @@ def test_a_leg_standing_off_the_plates_has_no_kinetics_in_moments_csv(written, t
 
     result = gd.compute_moments(written["c3d"])
     truth = read_truth(written["truth"])
-    weight = result.mass * 9.80665
     masked = 0
     for side in result.sides:
         k = side.code
-        true_fy = np.interp(result.time, truth["time_s"], truth[f"grf_{k}_y_N"])
-        unmeasured = (true_fy > 0.05 * weight) & (result.loads[side].force[:, 1] < 0.01 * weight)
+        unmeasured = _unmeasured(result, truth, side)
         for name in (f"knee_{k}_extension_moment_Nm", f"hip_{k}_reaction_Fy_N", f"grf_{k}_Fy_N"):
             assert np.isnan(result.columns[name][unmeasured]).all(), name
         masked += unmeasured.sum()
@@ -166,11 +173,9 @@ def test_the_opensim_round_trip_keeps_a_stance_off_the_plates_unknown(written, t
     result.save(out)
     again = compute_moments_opensim(out / "ik.mot", out / "grf.mot", out / "model.urdf", mass=result.mass)
     truth = read_truth(written["truth"])
-    weight = result.mass * 9.80665
     for side in result.sides:
         k = side.code
-        true_fy = np.interp(again.time, truth["time_s"], truth[f"grf_{k}_y_N"])
-        unmeasured = (true_fy > 0.05 * weight) & (again.loads[side].force[:, 1] < 0.01 * weight)
+        unmeasured = _unmeasured(again, truth, side)
         for name in (f"knee_{k}_extension_moment_Nm", f"hip_{k}_reaction_Fy_N", f"ankle_{k}_plantarflexion_moment_Nm"):
             assert np.isnan(again.columns[name][unmeasured]).all(), name
             both = np.isfinite(again.columns[name]) & np.isfinite(result.columns[name])
