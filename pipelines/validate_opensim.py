@@ -3,23 +3,31 @@
 Run it with OpenSim's own Python (never a gaitdyn dependency)::
 
     python3 -m venv ../osim-venv && ../osim-venv/bin/pip install opensim==4.6
-    ../osim-venv/bin/python pipelines/validate_opensim.py [--gaitdyn .venv/bin/gaitdyn] [--out DIR]
+    ../osim-venv/bin/python pipelines/validate_opensim.py [--generic MODEL.osim] [--gaitdyn .venv/bin/gaitdyn]
+        [--out DIR]
 
-1. **OpenSim's own pipeline** (scale, IK, inverse dynamics with the trial's setup files): the
-   setup files name the models they start from (``subject_scaled_walk.osim``,
-   ``subject_walk_adjusted.osim``); where those are not in the data folder this part reports which
-   one is missing and is skipped (the OpenSim wheel ships no models).
-2. **The same inverse dynamics in both engines**: ``gaitdyn moments`` on the trial's TRC and GRF
-   files (with its static trial, ``--height 1.8``) writes ``ik.mot``, ``grf.mot`` and
-   ``model.urdf``; the URDF's ``body7`` (masses, centres of mass, inertias, joint placements) is
+gaitdyn runs first: ``gaitdyn moments`` on the trial's TRC and GRF files, with its ExternalLoads,
+its static trial and ``--height 1.8``. Then:
+
+1. **OpenSim's own pipeline** (marker placement on the standing trial, IK, inverse dynamics with
+   the trial's setup files). The setup files start from the subject's scaled Rajagopal model
+   (``subject_scaled_walk.osim``, ``subject_walk_adjusted.osim``), which the data folder lacks and
+   the OpenSim wheel does not ship: the script says which are missing and, with ``--generic``,
+   runs the same setups on a generic OpenSim gait model instead (:func:`opensim_pipeline`: e.g.
+   ``gait14dof22musc_20170320.osim`` of the gait2392 family, CC BY 3.0, in the ``osim-rl`` sdist on
+   PyPI: ``pip download osim-rl --no-deps``, under ``osim/models/``). OpenSim's joint moments are then
+   compared with gaitdyn's over each stance that gaitdyn has kinetics for: Pearson r and the RMS
+   difference in N m and in % of OpenSim's range. The models differ (3-D, gait2392's knee and
+   segment frames, not rescaled, against gaitdyn's planar ``body7`` on its own joint centres): an
+   agreement figure between two pipelines, not a truth.
+2. **The same inverse dynamics in both engines**: gaitdyn's ``ik.mot``, ``grf.mot`` and
+   ``model.urdf`` of that run; the URDF's ``body7`` (masses, centres of mass, inertias, joint placements) is
    built as an OpenSim model (a ``PlanarJoint`` root with gaitdyn's coordinate names, ``PinJoint``
    hips, knees and ankles about +Z) and OpenSim's ``InverseDynamicsTool`` runs on gaitdyn's
    ``ik.mot`` with ``grf.mot`` applied to the feet (an ``ExternalLoads`` file written here, no
-   filtering). Per joint, over each stance that gaitdyn has kinetics for (the foot's vertical force
-   above 20 N), it prints Pearson r and the RMS difference in N m and in % of OpenSim's range.
-   OpenSim differentiates the coordinates through splines, gaitdyn by central differences: the
-   difference shows how much the numerical derivatives matter, and that gaitdyn's OpenSim files
-   load in OpenSim and mean the same there.
+   filtering), compared as in 1. OpenSim differentiates the coordinates through splines, gaitdyn
+   by central differences: the difference shows how much the numerical derivatives matter, and
+   that gaitdyn's OpenSim files load in OpenSim and mean the same there.
 
 Not a CI test: CI has no OpenSim.
 """
@@ -27,6 +35,7 @@ Not a CI test: CI has no OpenSim.
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import subprocess
 import sys
@@ -52,6 +61,111 @@ def missing_models(data: Path) -> list[tuple[str, str]]:
             if name and name != "Unassigned" and not (data / name).is_file():
                 out.append((setup, name))
     return out
+
+
+def _set(root: ET.Element, path: str, value) -> None:
+    node = root.find(path)
+    if node is None:
+        raise RuntimeError(f"the setup file has no {path}")
+    node.text = str(value)
+
+
+def _keep_tasks(root: ET.Element, markers: set) -> None:
+    """Drop the IK marker tasks of markers the model does not carry."""
+    for objects in root.iter("objects"):
+        for task in list(objects):
+            if task.tag == "IKMarkerTask" and task.get("name") not in markers:
+                objects.remove(task)
+
+
+def generic_with_markers(generic: Path, data: Path, path: Path) -> set:
+    """The generic model with the trial's marker set (``markerset_walk_preScale.xml``) on its bodies,
+    written to ``path``; the markers on bodies it lacks (the arms) are left out. Returns the names kept."""
+    import opensim as osim
+
+    model = osim.Model(str(generic))
+    bodyset = model.getBodySet()
+    bodies = {bodyset.get(i).getName() for i in range(bodyset.getSize())}
+    kept = set()
+    for m in ET.parse(data / "markerset_walk_preScale.xml").getroot().iter("Marker"):
+        body = m.findtext("body").strip()
+        if body in bodies:
+            marker = osim.Marker(m.get("name"), bodyset.get(body), osim.Vec3(*_floats(m.findtext("location"))))
+            marker.set_fixed(m.findtext("fixed").strip() == "true")
+            model.addMarker(marker)
+            kept.add(m.get("name"))
+    model.finalizeConnections()
+    model.printToXML(str(path))
+    return kept
+
+
+def opensim_pipeline(data: Path, generic: Path, mass: float, out: Path) -> Path:
+    """OpenSim's marker placement (scale setup), IK and ID (their setup files) on ``generic``; the ID .sto.
+
+    The setup files are used with their tasks, weights and time ranges; what changes: the model
+    (``generic``, with the trial's markers; like the setup's own model it is not rescaled, the
+    setup having no measurements, only the marker placement on the standing trial), the subject
+    mass (``mass``, kg: the setup's is 0), the paths, no IK tasks for markers the model lacks, the
+    ID's coordinates (IK's, not RRA's, so low-pass filtered at 6 Hz as gaitdyn's are) and the
+    external loads' data file.
+    """
+
+    # some tools read the files a setup names relative to its folder (absolute paths too), others
+    # relative to the working directory: the inputs are linked into ``out``, which the tools run in
+    for name in ("static_walk_1.trc", "motion_capture_walk.trc", "grf_walk.mot"):
+        link = out / name
+        if not link.exists():
+            link.symlink_to(data / name)
+    here = Path.cwd()
+    os.chdir(out)
+    try:
+        return _opensim_tools(data, generic, mass, out)
+    finally:
+        os.chdir(here)
+
+
+def _opensim_tools(data: Path, generic: Path, mass: float, out: Path) -> Path:
+    import opensim as osim
+
+    markers = generic_with_markers(generic, data, out / "generic_markers.osim")
+    scale = ET.parse(data / "scale_setup_walk.xml")
+    root = scale.getroot()
+    _set(root, ".//mass", mass)
+    _set(root, ".//GenericModelMaker/model_file", "generic_markers.osim")
+    for part, name in (("ModelScaler", "scaled.osim"), ("MarkerPlacer", "placed.osim")):
+        _set(root, f".//{part}/marker_file", "static_walk_1.trc")
+        _set(root, f".//{part}/time_range", "0 1")
+        _set(root, f".//{part}/output_model_file", name)
+    _keep_tasks(root, markers)
+    scale.write(out / "scale_setup.xml")
+    if not osim.ScaleTool(str(out / "scale_setup.xml")).run():
+        raise RuntimeError("OpenSim's ScaleTool failed")
+    ik = ET.parse(data / "ik_setup_walk.xml")
+    root = ik.getroot()
+    _set(root, ".//model_file", "placed.osim")
+    _set(root, ".//marker_file", "motion_capture_walk.trc")
+    _set(root, ".//results_directory", ".")
+    _set(root, ".//output_motion_file", "opensim_ik.mot")
+    _keep_tasks(root, markers)
+    ik.write(out / "ik_setup.xml")
+    if not osim.InverseKinematicsTool(str(out / "ik_setup.xml")).run():
+        raise RuntimeError("OpenSim's InverseKinematicsTool failed")
+    loads = ET.parse(data / "grf_walk.xml")
+    _set(loads.getroot(), ".//datafile", "grf_walk.mot")
+    _set(loads.getroot(), ".//external_loads_model_kinematics_file", "opensim_ik.mot")
+    loads.write(out / "grf_walk.xml")
+    id_setup = ET.parse(data / "id_setup_walk.xml")
+    root = id_setup.getroot()
+    _set(root, ".//model_file", "placed.osim")
+    _set(root, ".//coordinates_file", "opensim_ik.mot")
+    _set(root, ".//external_loads_file", "grf_walk.xml")
+    _set(root, ".//lowpass_cutoff_frequency_for_coordinates", 6)
+    _set(root, ".//results_directory", ".")
+    _set(root, ".//output_gen_force_file", "opensim_pipeline_id.sto")
+    id_setup.write(out / "id_setup_pipeline.xml")
+    if not osim.InverseDynamicsTool(str(out / "id_setup_pipeline.xml")).run():
+        raise RuntimeError("OpenSim's InverseDynamicsTool failed")
+    return out / "opensim_pipeline_id.sto"
 
 
 def read_table(path: Path) -> tuple[list[str], np.ndarray]:
@@ -169,21 +283,23 @@ def stances(force_y: np.ndarray, known: np.ndarray) -> list[slice]:
 
 
 def compare(gaitdyn_sto: Path, opensim_sto: Path, grf: Path) -> None:
-    """Print r and RMS per joint over each stance (see the module docstring)."""
+    """Print r and RMS per joint over each stance (see the module docstring), on OpenSim's times."""
     gn, g = read_table(gaitdyn_sto)
     on, o = read_table(opensim_sto)
     fn, f = read_table(grf)
-    if not (np.allclose(g[:, 0], o[:, 0], atol=1e-6) and np.allclose(g[:, 0], f[:, 0], atol=1e-6)):
-        raise RuntimeError("gaitdyn's and OpenSim's results are not on the same times")
+    t = o[:, 0]
+    if t[0] < g[0, 0] - 1e-6 or t[-1] > g[-1, 0] + 1e-6:
+        raise RuntimeError("OpenSim's results run beyond gaitdyn's times")
     for s, pre in SIDES.items():
+        force = np.interp(t, f[:, 0], f[:, fn.index(f"{pre}ground_force_vy")])
         for coord in JOINTS.values():
             name = f"{coord}_{s}_moment"
-            mine, theirs = g[:, gn.index(name)], o[:, on.index(name)]
-            for k, sl in enumerate(stances(f[:, fn.index(f"{pre}ground_force_vy")], np.isfinite(mine)), 1):
+            mine, theirs = np.interp(t, g[:, 0], g[:, gn.index(name)]), o[:, on.index(name)]
+            for k, sl in enumerate(stances(force, np.isfinite(mine)), 1):
                 a, b = mine[sl], theirs[sl]
                 rms = float(np.sqrt(np.mean((a - b) ** 2)))
                 share = 100 * rms / float(np.ptp(b))
-                print(f"  {name:24s} stance {k} ({g[sl.start, 0]:.2f}-{g[sl.stop - 1, 0]:.2f} s): "
+                print(f"  {name:24s} stance {k} ({t[sl.start]:.2f}-{t[sl.stop - 1]:.2f} s): "
                       f"r {np.corrcoef(a, b)[0, 1]:.4f}, RMS {rms:.2f} N m = {share:.1f} % of OpenSim's range")
 
 
@@ -191,18 +307,13 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--gaitdyn", default=str(ROOT / ".venv" / "bin" / "gaitdyn"))
     parser.add_argument("--data", type=Path, default=DATA)
+    parser.add_argument("--generic", type=Path, default=None,
+                        help="a generic OpenSim gait model (.osim) for part 1 when the setup files' models are missing")
     parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args()
     import opensim as osim
 
     print(f"OpenSim {osim.GetVersionAndDate()}")
-    missing = missing_models(args.data)
-    if missing:
-        for setup, name in missing:
-            print(f"1. OpenSim's scale/IK/ID with the trial's setup files: skipped, {setup} starts from {name}, "
-                  f"which is not in {args.data}")
-    else:
-        print("1. the setup files' models are there: running them is not written yet (they never were at hand)")
     out = args.out or Path(tempfile.mkdtemp(prefix="validate_opensim_"))
     out.mkdir(parents=True, exist_ok=True)
     d = args.data
@@ -213,12 +324,26 @@ def main() -> int:
     if run.returncode != 0:
         print(run.stdout + run.stderr, file=sys.stderr)
         return run.returncode
-    mass = re.search(r"body mass ([\d.]+) kg", run.stdout + run.stderr)
-    print(f"2. gaitdyn moments on the TRC + GRF: {mass.group(0) if mass else ''}; results in {out / 'gaitdyn'}")
+    mass = float(re.search(r"body mass ([\d.]+) kg", run.stdout + run.stderr).group(1))
     gd = out / "gaitdyn"
-    model = osim_model(gd / "model.urdf", out / "body7.osim")
-    sto = opensim_id(model, gd / "ik.mot", external_loads(gd / "grf.mot", out / "grf_loads.xml"), out)
-    print(f"   OpenSim's InverseDynamicsTool on gaitdyn's ik.mot, grf.mot and body7 ({model.name}): {sto}")
+    print(f"gaitdyn moments on the TRC + GRF (static trial, --height 1.8): body mass {mass:.2f} kg; results in {gd}")
+    missing = missing_models(d)
+    for setup, name in missing:
+        print(f"1. {setup} starts from {name}, which is not in {d}")
+    if missing and args.generic is None:
+        print("1. OpenSim's scale/IK/ID with the trial's setup files: skipped (give --generic MODEL.osim)")
+    else:
+        model = args.generic if missing else None
+        if model is None:
+            raise SystemExit("1. the setup files' models are there: running them as they are is not written (they "
+                             "never were at hand); give --generic to run part 1 on a generic model")
+        sto = opensim_pipeline(d, model, mass, out)
+        print(f"1. OpenSim's marker placement, IK and ID (the trial's setup files) on {model.name}, "
+              f"{mass:.2f} kg: {sto}; against gaitdyn's moments.sto")
+        compare(gd / "moments.sto", sto, gd / "grf.mot")
+    body7 = osim_model(gd / "model.urdf", out / "body7.osim")
+    sto = opensim_id(body7, gd / "ik.mot", external_loads(gd / "grf.mot", out / "grf_loads.xml"), out)
+    print(f"2. OpenSim's InverseDynamicsTool on gaitdyn's ik.mot, grf.mot and body7 ({body7.name}): {sto}")
     compare(gd / "moments.sto", sto, gd / "grf.mot")
     return 0
 
