@@ -110,23 +110,14 @@ def opensim_pipeline(data: Path, generic: Path, mass: float, out: Path) -> Path:
     external loads' data file.
     """
 
+    import opensim as osim
+
     # some tools read the files a setup names relative to its folder (absolute paths too), others
-    # relative to the working directory: the inputs are linked into ``out``, which the tools run in
+    # relative to the working directory: the inputs are linked into ``out``, which main() runs in
     for name in ("static_walk_1.trc", "motion_capture_walk.trc", "grf_walk.mot"):
         link = out / name
         if not link.exists():
             link.symlink_to(data / name)
-    here = Path.cwd()
-    os.chdir(out)
-    try:
-        return _opensim_tools(data, generic, mass, out)
-    finally:
-        os.chdir(here)
-
-
-def _opensim_tools(data: Path, generic: Path, mass: float, out: Path) -> Path:
-    import opensim as osim
-
     markers = generic_with_markers(generic, data, out / "generic_markers.osim")
     scale = ET.parse(data / "scale_setup_walk.xml")
     root = scale.getroot()
@@ -314,10 +305,12 @@ def main() -> int:
     import opensim as osim
 
     print(f"OpenSim {osim.GetVersionAndDate()}")
-    out = args.out or Path(tempfile.mkdtemp(prefix="validate_opensim_"))
+    out = (args.out or Path(tempfile.mkdtemp(prefix="validate_opensim_"))).resolve()
     out.mkdir(parents=True, exist_ok=True)
-    d = args.data
-    cmd = [args.gaitdyn, "moments", str(d / "motion_capture_walk.trc"), "--grf", str(d / "grf_walk.mot"),
+    d, generic = args.data.resolve(), args.generic.resolve() if args.generic else None
+    gaitdyn = str(Path(args.gaitdyn).resolve()) if Path(args.gaitdyn).exists() else args.gaitdyn  # else on PATH
+    os.chdir(out)  # OpenSim writes opensim.log, and some tools read their files, in the working directory
+    cmd = [gaitdyn, "moments", str(d / "motion_capture_walk.trc"), "--grf", str(d / "grf_walk.mot"),
            "--loads", str(d / "grf_walk.xml"), "--static", str(d / "static_walk_1.trc"), "--height", "1.8",
            "-o", str(out / "gaitdyn"), "--no-plots"]
     run = subprocess.run(cmd, capture_output=True, text=True)
@@ -330,10 +323,10 @@ def main() -> int:
     missing = missing_models(d)
     for setup, name in missing:
         print(f"1. {setup} starts from {name}, which is not in {d}")
-    if missing and args.generic is None:
+    if missing and generic is None:
         print("1. OpenSim's scale/IK/ID with the trial's setup files: skipped (give --generic MODEL.osim)")
     else:
-        model = args.generic if missing else None
+        model = generic if missing else None
         if model is None:
             raise SystemExit("1. the setup files' models are there: running them as they are is not written (they "
                              "never were at hand); give --generic to run part 1 on a generic model")

@@ -107,7 +107,7 @@ def winter_reference(path: str | os.PathLike) -> GaitReference:
     """The stride of Winter (2009) Table A.1 as a :class:`GaitReference` (see the module docstring).
 
     The ankle angle is measured from the heel -> toe marker line, offset by that line's
-    inclination while the foot lies flat (:func:`foot_flat_angle`: 0.4 deg, over 13-20 % of the
+    inclination while the foot lies flat (:func:`foot_flat_angle`: 0.3 deg, over 14-22 % of the
     stride), so that 0 is the model's neutral (sole at right angles to the shank). A mean over a
     fixed 20-40 % (-2.0 deg) would include the heel's rise from about 22 %: it dorsiflexes the
     whole reference by 2.4 deg, and the model's forefoot then reaches the ground only at 30 % of
@@ -144,7 +144,26 @@ def foot_flat_angle(foot: np.ndarray, percent: np.ndarray, *, window: float = 7.
     """The foot segment's angle while it lies flat: its median over the stillest ``window`` % of the stride.
 
     Among the windows of ``window`` % that start in the first ``within`` % of the stride (from heel
-    strike), the one over which the foot's angle (rad) changes least.
+    strike), the one over which the foot's angle changes least.
+
+    Parameters
+    ----------
+    foot : numpy.ndarray, shape (M,)
+        The foot segment's angle over one stride from heel strike, rad.
+    percent : numpy.ndarray, shape (M,)
+        0-100 % of the stride, evenly spaced.
+
+    Returns
+    -------
+    float
+        rad.
+
+    Examples
+    --------
+    >>> pct = np.linspace(0.0, 100.0, 101)
+    >>> foot = np.where(pct < 10, 0.3 * (1 - pct / 10), 0.0) - np.where(pct > 30, 0.01 * (pct - 30), 0.0)
+    >>> foot_flat_angle(foot + 0.02, pct)  # flat from 10 to 30 %, at 0.02 rad
+    0.02
     """
     step = percent[1] - percent[0]
     width = max(2, int(round(window / step)) + 1)
