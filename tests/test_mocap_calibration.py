@@ -58,6 +58,59 @@ def markers(name):
     return {lab: p[:, i].T for i, lab in enumerate(unique_labels(c["parameters"]["POINT"]["LABELS"]["value"]))}
 
 
+def _carried(rebuilt, label, cluster):
+    """A landmark as ``cluster`` carries it: under its label when that cluster fits best, else ``label@cluster``."""
+    return rebuilt.get(f"{label}@{cluster}", rebuilt[label])
+
+
+def test_a_landmark_two_clusters_carry_comes_from_the_one_that_keeps_its_shape():
+    """The knee on a rigid shank cluster and on a thigh cluster whose markers moved by 4 mm between
+    the trials: the shank's knee is the knee, the thigh's is kept beside it, and each cluster's fit
+    residual says which is which."""
+    rng = np.random.default_rng(7)
+    thigh, shank = rng.normal(scale=0.05, size=(4, 3)), rng.normal(scale=0.05, size=(4, 3)) - [0, 0.4, 0]
+    knee = np.array([0.0, -0.2, 0.05])
+    static = {**{f"T{i}": thigh[i][None] for i in range(4)}, **{f"S{i}": shank[i][None] for i in range(4)},
+              "KNEE": knee[None]}
+    cals = cal.calibrate(static, {"thigh": ("T0", "T1", "T2", "T3"), "shank": ("S0", "S1", "S2", "S3")},
+                         {"thigh": ("KNEE",), "shank": ("KNEE",)})
+    rot, t = random_rotations(rng, 50), rng.normal(size=(50, 3))
+    moved = thigh + rng.normal(scale=0.004, size=(4, 3))  # the thigh cluster no longer has its static shape
+    walk = {**{f"T{i}": rot @ moved[i] + t for i in range(4)}, **{f"S{i}": rot @ shank[i] + t for i in range(4)}}
+    fits = cal.cluster_fits(walk, cals)
+    assert fits[1].residual < 1e-9 < 1e-3 < fits[0].residual
+    rebuilt = cal.carried_landmarks(fits)
+    assert set(rebuilt) == {"KNEE", "KNEE@thigh"}
+    assert np.abs(rebuilt["KNEE"] - (rot @ knee + t)).max() < 1e-9
+    assert np.abs(rebuilt["KNEE@thigh"] - (rot @ knee + t)).max() > 1e-3
+
+
+def test_opensim_trial_knee_axis_keeps_its_standing_tilt():
+    """The Rajagopal trial's medial knee markers exist only in its standing trial; the left thigh
+    cluster there does not keep its static shape in the walking trial (fit 4.5 mm against 0.6-0.7 mm
+    for the other clusters), and the left medial knee rebuilt from it tilted the knee's lateral-to-medial
+    line 32 deg off the lab's medio-lateral axis, against 13.5 deg standing (the left knee then read
+    10 deg more extended than OpenSim's IK, hyperextended 12 deg in stance). Rebuilt from the
+    better-fitting cluster, each knee's lateral-to-medial line keeps the tilt from the lab's
+    horizontal medio-lateral axis that it has in the standing trial, to 10 deg."""
+    from gaitdyn.mocap.readers import read_trial
+
+    folder = ("data", "opensim_rajagopal")
+    walk = read_trial(shared_path(*folder, "motion_capture_walk.trc"))
+    static = read_trial(shared_path(*folder, "static_walk_1.trc"))
+    rebuilt = cal.rebuild(walk.markers, cal.calibrate_markerset(static.markers, list(walk.markers), "opensim"))
+
+    def tilt(lateral, medial, axis):  # deg between the lateral -> medial line and the lab axis (0 x, 2 z)
+        d = np.nanmedian(medial - lateral, axis=0)
+        return np.degrees(np.arccos(abs(d[axis]) / np.linalg.norm(d)))
+
+    for s in "RL":
+        standing = tilt(static.markers[f"{s}.Knee"], static.markers[f"{s}.MKnee"], 0)  # stands facing z
+        walking = tilt(walk.markers[f"{s}.Knee"], rebuilt[f"{s}.MKnee"], 2)  # walks along x
+        print(f"{s} knee axis tilt: standing {standing:.1f} deg, walking {walking:.1f} deg")
+        assert abs(walking - standing) < 10.0
+
+
 @pytest.fixture(scope="module")
 def hybrid():
     static, walk = markers("c3dorg_sample26_Standing_Hybrid_2.c3d"), markers("c3dorg_sample26_Walking_Hybrid_2.c3d")
@@ -84,8 +137,8 @@ def test_hybrid_knee_from_thigh_and_shank_clusters_agree(hybrid):
     _, walk, _, rebuilt = hybrid
     lm = msets.landmarks({**walk, **{k: v for k, v in rebuilt.items() if "@" not in k}}, "clusters")
     for s, side in (("R", "Right"), ("L", "Left")):
-        thigh = 0.5 * (rebuilt[f"{s}_KNEE_LAT"] + rebuilt[f"{s}_KNEE_MED"])
-        shank = 0.5 * (rebuilt[f"{s}_KNEE_LAT@{side} shank"] + rebuilt[f"{s}_KNEE_MED@{side} shank"])
+        thigh, shank = (0.5 * (_carried(rebuilt, f"{s}_KNEE_LAT", f"{side} {seg}")
+                               + _carried(rebuilt, f"{s}_KNEE_MED", f"{side} {seg}")) for seg in ("thigh", "shank"))
         assert np.sqrt(np.nanmean(np.sum((thigh - shank) ** 2, axis=1))) < 0.015
         length = np.linalg.norm(lm[side]["hip"] - thigh, axis=1)
         assert np.nanmax(length) - np.nanmin(length) < 0.01

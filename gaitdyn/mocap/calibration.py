@@ -32,9 +32,8 @@ from gaitdyn.conventions import GRAVITY
 from gaitdyn.errors import InputShapeError, MissingMarkerError
 from gaitdyn.mocap import markersets
 
-__all__ = ["ClusterCalibration", "rigid_fit", "calibrate", "calibrate_markerset", "rebuild", "static_pose",
-           "with_static",
-           "standing_mass"]
+__all__ = ["ClusterCalibration", "ClusterFit", "calibrate", "calibrate_markerset", "carried_landmarks", "cluster_fits",
+           "rebuild", "rigid_fit", "standing_mass", "static_pose", "with_static"]
 
 
 
@@ -176,8 +175,30 @@ def calibrate(static_markers, clusters: dict, landmarks: dict) -> list[ClusterCa
     return out
 
 
-def rebuild(markers, calibrations, *, outlier: float = 0.01) -> dict:
-    """Landmark trajectories (m) rebuilt in a (walking) trial from the calibrated clusters.
+@dataclass(frozen=True)
+class ClusterFit:
+    """One calibrated cluster's rigid motion over a (walking) trial.
+
+    Attributes
+    ----------
+    calibration : ClusterCalibration
+    rotation : ndarray, shape (N, 3, 3)
+    translation : ndarray, shape (N, 3)
+        m; NaN where fewer than three cluster markers are seen.
+    residual : float
+        m: the median, over frames and markers, of each marker's distance from its fitted position.
+        Below a millimetre for a rigid cluster seen as in the static trial; more when its markers
+        moved on the segment or were relabelled between the trials.
+    """
+
+    calibration: ClusterCalibration
+    rotation: np.ndarray
+    translation: np.ndarray
+    residual: float
+
+
+def cluster_fits(markers, calibrations, *, outlier: float = 0.01) -> list[ClusterFit]:
+    """Each calibrated cluster fitted, frame by frame, to a (walking) trial's markers.
 
     Parameters
     ----------
@@ -190,9 +211,72 @@ def rebuild(markers, calibrations, *, outlier: float = 0.01) -> dict:
 
     Returns
     -------
+    list of ClusterFit
+
+    Raises
+    ------
+    MissingMarkerError
+        A cluster with fewer than three of its markers in the trial.
+    """
+    out = []
+    for cal in calibrations:
+        missing = [m for m in cal.cluster if m not in markers]
+        if len(cal.cluster) - len(missing) < 3:
+            raise MissingMarkerError(f"cluster {cal.name}: the walking trial lacks {missing}; fewer than three "
+                                     "cluster markers remain")
+        n = len(next(np.asarray(markers[m]) for m in cal.cluster if m in markers))
+        obs = np.stack([np.asarray(markers[m], float) if m in markers else np.full((n, 3), np.nan)
+                        for m in cal.cluster], axis=1)
+        rot, t = rigid_fit(cal.reference, obs)
+        res = np.linalg.norm(obs - (np.einsum("nij,kj->nki", rot, cal.reference) + t[:, None]), axis=2)
+        if len(cal.cluster) > 3:  # a marker off the rigid fit by more than `outlier` (a swap, a ghost) is dropped
+            worst = np.argmax(np.where(np.isfinite(res), res, -1.0), axis=1)
+            bad = np.take_along_axis(res, worst[:, None], axis=1)[:, 0] > outlier
+            if bad.any():
+                obs = obs.copy()
+                obs[np.flatnonzero(bad), worst[bad]] = np.nan
+                rot, t = rigid_fit(cal.reference, obs)
+                res = np.linalg.norm(obs - (np.einsum("nij,kj->nki", rot, cal.reference) + t[:, None]), axis=2)
+        seen = res[np.isfinite(res)]
+        out.append(ClusterFit(cal, rot, t, float(np.median(seen)) if seen.size else float("nan")))
+    return out
+
+
+def carried_landmarks(fits: list[ClusterFit]) -> dict:
+    """Landmark trajectories (m) carried by fitted clusters (:func:`cluster_fits`).
+
+    Where two clusters carry the same landmark (the knee on the thigh and on the shank), the one
+    whose markers keep their static shape best (smallest :attr:`ClusterFit.residual`) gives it
+    under its label; the other's is keyed ``'<label>@<cluster name>'``.
+
+    Returns
+    -------
     dict
-        ``{landmark label: (N, 3)}``; where two clusters carry the same landmark, keyed
-        ``'<label>@<cluster name>'`` for all but the first.
+        ``{landmark label: (N, 3)}``.
+    """
+    best = {}
+    for fit in fits:
+        for lab in fit.calibration.landmarks:
+            if lab not in best or fit.residual < best[lab].residual:
+                best[lab] = fit
+    out = {}
+    for fit in fits:
+        for lab, p in fit.calibration.landmarks.items():
+            key = lab if best[lab] is fit else f"{lab}@{fit.calibration.name}"
+            out[key] = np.einsum("nij,j->ni", fit.rotation, p) + fit.translation
+    return out
+
+
+def rebuild(markers, calibrations, *, outlier: float = 0.01) -> dict:
+    """Landmark trajectories (m) rebuilt in a (walking) trial from the calibrated clusters.
+
+    :func:`carried_landmarks` of :func:`cluster_fits` (see those for ``outlier`` and for which
+    cluster gives a landmark that two carry).
+
+    Returns
+    -------
+    dict
+        ``{landmark label: (N, 3)}``.
 
     Examples
     --------
@@ -203,28 +287,7 @@ def rebuild(markers, calibrations, *, outlier: float = 0.01) -> dict:
     >>> rebuild(walk, cal)["K"].round(12).tolist()
     [[1.0, 0.8, 1.05]]
     """
-    out = {}
-    for cal in calibrations:
-        missing = [m for m in cal.cluster if m not in markers]
-        if len(cal.cluster) - len(missing) < 3:
-            raise MissingMarkerError(f"cluster {cal.name}: the walking trial lacks {missing}; fewer than three "
-                                     "cluster markers remain")
-        n = len(next(np.asarray(markers[m]) for m in cal.cluster if m in markers))
-        obs = np.stack([np.asarray(markers[m], float) if m in markers else np.full((n, 3), np.nan)
-                        for m in cal.cluster], axis=1)
-        rot, t = rigid_fit(cal.reference, obs)
-        if len(cal.cluster) > 3:  # a marker off the rigid fit by more than `outlier` (a swap, a ghost) is dropped
-            res = np.linalg.norm(obs - (np.einsum("nij,kj->nki", rot, cal.reference) + t[:, None]), axis=2)
-            worst = np.argmax(np.where(np.isfinite(res), res, -1.0), axis=1)
-            bad = np.take_along_axis(res, worst[:, None], axis=1)[:, 0] > outlier
-            if bad.any():
-                obs = obs.copy()
-                obs[np.flatnonzero(bad), worst[bad]] = np.nan
-                rot, t = rigid_fit(cal.reference, obs)
-        for lab, p in cal.landmarks.items():
-            key = lab if lab not in out else f"{lab}@{cal.name}"
-            out[key] = np.einsum("nij,j->ni", rot, p) + t
-    return out
+    return carried_landmarks(cluster_fits(markers, calibrations, outlier=outlier))
 
 
 def calibrate_markerset(static_markers, walk_labels, ms) -> list[ClusterCalibration]:
@@ -307,7 +370,9 @@ def with_static(trial, static, ms=None):
     Both trials must be in the same laboratory axes (one session; rotate afterwards). A marker set
     without clusters calibrates nothing (the static trial may still give the mass). Rebuilt
     landmarks are added to the walking trial's markers under their static-trial labels; a label
-    two clusters carry (the knee on the thigh and on the shank) is kept from the first (thigh).
+    two clusters carry (the knee on the thigh and on the shank) is taken from the cluster whose
+    markers keep their static shape best (:func:`carried_landmarks`), and the note gives each
+    cluster's fit and how far the other cluster's landmark lies from it.
 
     Parameters
     ----------
@@ -331,7 +396,18 @@ def with_static(trial, static, ms=None):
     if not ms.clusters:
         return trial, f"static trial: marker set {ms.name!r} has no technical clusters; nothing to calibrate"
     cals = calibrate_markerset(static.markers, list(trial.markers), ms)
-    rebuilt = {k: v for k, v in rebuild(trial.markers, cals).items() if "@" not in k}
-    note = (f"static calibration ({ms.name}): {', '.join(sorted(rebuilt))} rebuilt from the clusters "
-            f"{'; '.join(f'{c.name} ({len(c.cluster)} markers)' for c in cals)}")
+    fits = cluster_fits(trial.markers, cals)
+    every = carried_landmarks(fits)
+    rebuilt = {k: v for k, v in every.items() if "@" not in k}
+    clusters = "; ".join(f"{f.calibration.name} ({len(f.calibration.cluster)} markers, fit {1000 * f.residual:.1f} mm)"
+                         for f in fits)
+    note = f"static calibration ({ms.name}): {', '.join(sorted(rebuilt))} rebuilt from the clusters {clusters}"
+    others = sorted(k for k in every if "@" in k)
+    if others:
+        gaps = []
+        for key in others:
+            lab, cluster = key.split("@")
+            rms = np.sqrt(np.nanmean(np.sum((every[key] - rebuilt[lab]) ** 2, axis=1)))
+            gaps.append(f"{lab} {1000 * rms:.0f} mm from {cluster}'s")
+        note += f"; a landmark two clusters carry is taken from the better-fitting one ({', '.join(gaps)} RMS)"
     return dataclasses.replace(trial, markers={**trial.markers, **rebuilt}), note
