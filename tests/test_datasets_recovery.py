@@ -163,9 +163,11 @@ def test_the_opensim_round_trip_keeps_a_stance_off_the_plates_unknown(written, t
     """``gaitdyn moments --ik ik.mot --grf grf.mot --urdf model.urdf`` on a run's own outputs: grf.mot
     has zeros where no plate measured a foot, which read as swing. The stances come from the model's
     heel and toe (Zeni) where no force says, so that every frame where the truth's foot carries load
-    that no plate measures is NaN here too; elsewhere the numbers are the C3D run's."""
+    that no plate measures is NaN here too, and every frame the C3D run left NaN; elsewhere the
+    numbers are the C3D run's."""
     import numpy as np
 
+    from gaitdyn.errors import FileFormatError
     from gaitdyn.moments.pipeline import compute_moments_opensim
 
     result = gd.compute_moments(written["c3d"])
@@ -181,4 +183,12 @@ def test_the_opensim_round_trip_keeps_a_stance_off_the_plates_unknown(written, t
             both = np.isfinite(again.columns[name]) & np.isfinite(result.columns[name])
             assert both.mean() > 0.6
             assert np.abs(again.columns[name][both] - result.columns[name][both]).max() < 1e-5, name
+            # ik.mot says it was filtered at 6 Hz: the filter's margins and the trial's ends are NaN too
+            # (the model's heel and toe time the unmeasured stances up to 50 ms from the markers')
+            assert np.isnan(again.columns[name][np.isnan(result.columns[name])]).all(), name
     assert any("Left: 2 stance(s) off the plates" in n for n in again.notes)
+    assert any("first and last 83 ms" in n for n in again.notes)
+    ik = out / "ik.mot"
+    ik.write_text(ik.read_text().replace("gaitdyn_lowpass_hz=6", "gaitdyn_lowpass_hz=fast"))
+    with pytest.raises(FileFormatError, match="gaitdyn_lowpass_hz='fast'"):
+        compute_moments_opensim(ik, out / "grf.mot", out / "model.urdf", mass=result.mass)

@@ -14,12 +14,15 @@ import numpy as np
 from gaitdyn.errors import FileFormatError
 from gaitdyn.mocap.opensim import Table
 
-__all__ = ["MAX_ANGLE_DEG", "MAX_FORCE", "MAX_POSITION", "MAX_TORQUE", "check_values", "ground_on"]
+__all__ = ["LOWPASS_KEY", "MAX_ANGLE_DEG", "MAX_FORCE", "MAX_POSITION", "MAX_TORQUE", "check_values", "ground_on",
+           "lowpass_of"]
 
 MAX_ANGLE_DEG = 360.0  # deg, a coordinate angle
 MAX_POSITION = 100.0  # m, a translation or a centre of pressure
 MAX_FORCE = 20e3  # N: no human load reaches it (about 25 body weights)
 MAX_TORQUE = 20e3  # N·m
+#: The ``ik.mot`` header key gaitdyn writes: the low-pass cutoff (Hz, or ``none``) of its coordinates.
+LOWPASS_KEY = "gaitdyn_lowpass_hz"
 
 #: Column kinds, first match wins (``ground_force_px`` is a position); other columns are angles.
 _KINDS = (
@@ -87,3 +90,34 @@ def ground_on(time: np.ndarray, grf: Table, path) -> Table:
                               f"{time[0]:.3f}-{time[-1]:.3f} s; give --grf and --ik of the same trial")
     data = np.column_stack([np.interp(time, grf.time, grf.data[:, j]) for j in range(grf.data.shape[1])])
     return Table(grf.columns, np.asarray(time, float).copy(), data, grf.header, grf.name)
+
+
+def lowpass_of(table: Table, path) -> float | None:
+    """The cutoff (Hz) that a coordinates file written by gaitdyn says it was filtered at.
+
+    None when its :data:`LOWPASS_KEY` header line says ``none``, or when there is none (another
+    program's file: how it was filtered is not known).
+
+    Raises
+    ------
+    FileFormatError
+        The header line holds neither a positive number nor ``none``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> lowpass_of(Table(["knee_angle_r"], np.zeros(1), np.zeros((1, 1)), {LOWPASS_KEY: "6"}), "ik.mot")
+    6.0
+    >>> lowpass_of(Table(["knee_angle_r"], np.zeros(1), np.zeros((1, 1))), "ik.mot") is None
+    True
+    """
+    value = table.header.get(LOWPASS_KEY)
+    if value is None or value.strip().lower() == "none":
+        return None
+    try:
+        hz = float(value)
+    except ValueError:
+        hz = float("nan")
+    if not (np.isfinite(hz) and hz > 0):
+        raise FileFormatError(f"{path}: header {LOWPASS_KEY}={value!r}: must be a cutoff in Hz or none")
+    return hz

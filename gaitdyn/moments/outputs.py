@@ -21,7 +21,9 @@ The output folder holds
     coordinates, which for gaitdyn's planar models equal Pinocchio's tau);
 ``ik.mot``, ``grf.mot``, ``model.urdf``
     the processed kinematics (body7 only) and ground reactions in OpenSim's formats, and the
-    subject-scaled model: ``gaitdyn moments --ik ik.mot --grf grf.mot --urdf model.urdf`` reproduces the moments;
+    subject-scaled model: ``gaitdyn moments --ik ik.mot --grf grf.mot --urdf model.urdf`` reproduces the moments
+    (``ik.mot``'s header line ``gaitdyn_lowpass_hz`` says the cutoff its coordinates were filtered at,
+    from which that rerun masks the filter's margins; ``grf.mot`` has zeros where ``moments.csv`` has NaN);
 ``trajectory.npz``
     the replay's input (:mod:`gaitdyn.trajectory`);
 ``settings.json``
@@ -45,6 +47,7 @@ from gaitdyn.dynamics import q_to_segments
 from gaitdyn.io import atomic_write, output_dir
 from gaitdyn.mocap.events import nan_mean_sd, normalise_cycle
 from gaitdyn.mocap.opensim import Table, write_sto
+from gaitdyn.moments.opensim_inputs import LOWPASS_KEY
 from gaitdyn.moments.options import SETTINGS_FILE, write_settings
 from gaitdyn.moments.stances import is_kinetic
 from gaitdyn.trajectory import Trajectory
@@ -98,7 +101,10 @@ def _ik_table(result, model, state) -> Table:
         joint, side = parse_joint(model.names[j])
         cols.append(f"{OPENSIM_COORDINATES[joint]}_{side.code}")
         data.append(np.rad2deg(state.q[:, model.idx_qs[j]]))
-    return Table(cols, result.time, np.column_stack(data), {"inDegrees": "yes"}, "ik")
+    header = {"inDegrees": "yes"}
+    if result.options is not None:  # how the coordinates were filtered: what --ik needs to mask the filter's margins
+        header[LOWPASS_KEY] = "none" if result.options.cutoff is None else f"{result.options.cutoff:g}"
+    return Table(cols, result.time, np.column_stack(data), header, "ik")
 
 
 def _grf_table(result, sides) -> Table:

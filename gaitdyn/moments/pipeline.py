@@ -446,8 +446,9 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     events of the model's ``heel_<s>`` and ``toe_<s>`` frames (:func:`gaitdyn.moments.stances.force_contacts`,
     :func:`~gaitdyn.mocap.events.zeni_events`): a stance that no force covers is NaN in the kinetic
     columns (a ``grf.mot`` has zeros where no plate measured the foot, which would read as swing),
-    widened by the filter's response and with the trial's ends only when ``cutoff`` is given (how
-    the files were filtered before is not in them).
+    widened by the filter's response, and the trial's ends, at ``cutoff`` or else at the cutoff that
+    an ``ik.mot`` written by gaitdyn records (``gaitdyn_lowpass_hz`` in its header); another
+    program's files do not say how they were filtered, and only the stances are masked.
 
     Examples
     --------
@@ -483,7 +484,8 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     notes = ["inputs: OpenSim coordinates and ground reactions"]
     known = force_contacts(loads, ik_t.time)
     events = sorted(known + _model_events(pm, state.q, ik_t.time, known, tuple(loads), urdf), key=lambda e: e.time)
-    columns = mask_off_plate(columns, {"body7": result}, ik_t.time, events, loads, tuple(loads), cutoff, notes)
+    filtered_at = cutoff if cutoff is not None else opensim_inputs.lowpass_of(ik_t, ik)
+    columns = mask_off_plate(columns, {"body7": result}, ik_t.time, events, loads, tuple(loads), filtered_at, notes)
     return MomentsResult(ik_t.time, columns, {"body7": (text, pm)}, {"body7": state}, {"body7": result}, loads,
                          {}, events, (), mass, float("nan"), "argument", None, tuple(loads),
                          {s: loads[s].cop for s in loads}, notes)
