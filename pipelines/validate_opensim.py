@@ -79,11 +79,16 @@ def _keep_tasks(root: ET.Element, markers: set) -> None:
 
 
 def generic_with_markers(generic: Path, data: Path, path: Path) -> set:
-    """The generic model with the trial's marker set (``markerset_walk_preScale.xml``) on its bodies,
-    written to ``path``; the markers on bodies it lacks (the arms) are left out. Returns the names kept."""
+    """The generic model's skeleton with the trial's marker set (``markerset_walk_preScale.xml``) on its
+    bodies, written to ``path``; the markers on bodies it lacks (the arms) are left out. Returns the names kept.
+
+    The model's forces (muscles) are removed: the setup's ``forces_to_exclude`` did not keep their
+    passive forces out of the inverse dynamics (with them, a rescaled model needed 550 N on its pelvis).
+    """
     import opensim as osim
 
     model = osim.Model(str(generic))
+    model.updForceSet().clearAndDestroy()  # a skeleton: no muscle's passive force in the inverse dynamics
     bodyset = model.getBodySet()
     bodies = {bodyset.get(i).getName() for i in range(bodyset.getSize())}
     kept = set()
