@@ -75,6 +75,23 @@ def test_opensim_round_trip_gives_the_same_moments(vicon, tmp_path):
     assert worst <= 1e-4
 
 
+def test_opensim_round_trip_needs_the_model_feet_to_find_stances(vicon, tmp_path):
+    """The --ik path times a stance no force covers from the model's heel and toe frames: a URDF
+    without them is refused, naming the frame, rather than leaving such a stance as swing."""
+    import re
+
+    from gaitdyn.errors import ModelError
+
+    paths = vicon.save(tmp_path / "out")
+    text = paths["urdf"].read_text()
+    text = re.sub(r'\s*<link name="toe_l" />', "", text)
+    text = re.sub(r'\s*<joint name="toe_l_fixed" type="fixed">.*?</joint>', "", text, flags=re.S)
+    assert "toe_l" not in text
+    paths["urdf"].write_text(text)
+    with pytest.raises(ModelError, match="no frame toe_l"):
+        gd.compute_moments_opensim(paths["ik"], paths["grf"], paths["urdf"], mass=vicon.mass)
+
+
 def test_outputs_are_complete_and_consistent(vicon, tmp_path):
     paths = write_result(vicon, tmp_path / "out")
     header = paths["moments"].read_text().splitlines()[0].split(",")
