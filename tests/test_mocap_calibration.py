@@ -65,8 +65,9 @@ def _carried(rebuilt, label, cluster):
 
 def test_a_landmark_two_clusters_carry_comes_from_the_one_that_keeps_its_shape():
     """The knee on a rigid shank cluster and on a thigh cluster whose markers moved by 4 mm between
-    the trials: the shank's knee is the knee, the thigh's is kept beside it, and each cluster's fit
-    residual says which is which."""
+    the trials: the knee is the shank's (the thigh's weighs 1/fit^2, next to nothing), each
+    cluster's own is kept beside it, and each cluster's fit residual says which is which; with both
+    clusters as good, the knee is the mean of the two."""
     rng = np.random.default_rng(7)
     thigh, shank = rng.normal(scale=0.05, size=(4, 3)), rng.normal(scale=0.05, size=(4, 3)) - [0, 0.4, 0]
     knee = np.array([0.0, -0.2, 0.05])
@@ -80,19 +81,23 @@ def test_a_landmark_two_clusters_carry_comes_from_the_one_that_keeps_its_shape()
     fits = cal.cluster_fits(walk, cals)
     assert fits[1].residual < 1e-9 < 1e-3 < fits[0].residual
     rebuilt = cal.carried_landmarks(fits)
-    assert set(rebuilt) == {"KNEE", "KNEE@thigh"}
-    assert np.abs(rebuilt["KNEE"] - (rot @ knee + t)).max() < 1e-9
+    assert set(rebuilt) == {"KNEE", "KNEE@thigh", "KNEE@shank"}
+    assert np.abs(rebuilt["KNEE"] - (rot @ knee + t)).max() < 1e-6
+    assert np.abs(rebuilt["KNEE@shank"] - (rot @ knee + t)).max() < 1e-9
     assert np.abs(rebuilt["KNEE@thigh"] - (rot @ knee + t)).max() > 1e-3
+    equal = [cal.ClusterFit(f.calibration, f.rotation, f.translation, 1e-3) for f in fits]
+    both = cal.carried_landmarks(equal)
+    assert np.allclose(both["KNEE"], 0.5 * (both["KNEE@thigh"] + both["KNEE@shank"]), atol=1e-12)
 
 
 def test_opensim_trial_knee_axis_keeps_its_standing_tilt():
     """The Rajagopal trial's medial knee markers exist only in its standing trial; the left thigh
-    cluster there does not keep its static shape in the walking trial (fit 4.5 mm against 0.6-0.7 mm
-    for the other clusters), and the left medial knee rebuilt from it tilted the knee's lateral-to-medial
-    line 32 deg off the lab's medio-lateral axis, against 13.5 deg standing (the left knee then read
-    10 deg more extended than OpenSim's IK, hyperextended 12 deg in stance). Rebuilt from the
-    better-fitting cluster, each knee's lateral-to-medial line keeps the tilt from the lab's
-    horizontal medio-lateral axis that it has in the standing trial, to 10 deg."""
+    cluster there does not keep its static shape in the walking trial (fit 3.7 mm against 0.6 mm
+    for the other clusters), and the left medial knee rebuilt from it tilted the knee's
+    lateral-to-medial line 32 deg off the lab's medio-lateral axis, against 13.5 deg standing (the
+    left knee then read 10 deg more extended than OpenSim's IK, hyperextended 12 deg in stance).
+    Weighted by the clusters' fits, each knee's lateral-to-medial line keeps the tilt from the
+    lab's horizontal medio-lateral axis that it has in the standing trial, to 10 deg."""
     from gaitdyn.mocap.readers import read_trial
 
     folder = ("data", "opensim_rajagopal")

@@ -186,9 +186,11 @@ class ClusterFit:
     translation : ndarray, shape (N, 3)
         m; NaN where fewer than three cluster markers are seen.
     residual : float
-        m: the median, over frames and markers, of each marker's distance from its fitted position.
-        Below a millimetre for a rigid cluster seen as in the static trial; more when its markers
-        moved on the segment or were relabelled between the trials.
+        m: the marker noise the fit implies, per coordinate (the median over frames of
+        ``sqrt(sum of squared distances from the fitted positions / (3 k - 6))``, k the markers
+        seen: comparable between clusters of three and four markers). Below a millimetre for a
+        rigid cluster seen as in the static trial; more when its markers moved on the segment or
+        were relabelled between the trials.
     """
 
     calibration: ClusterCalibration
@@ -237,33 +239,44 @@ def cluster_fits(markers, calibrations, *, outlier: float = 0.01) -> list[Cluste
                 obs[np.flatnonzero(bad), worst[bad]] = np.nan
                 rot, t = rigid_fit(cal.reference, obs)
                 res = np.linalg.norm(obs - (np.einsum("nij,kj->nki", rot, cal.reference) + t[:, None]), axis=2)
-        seen = res[np.isfinite(res)]
-        out.append(ClusterFit(cal, rot, t, float(np.median(seen)) if seen.size else float("nan")))
+        k = np.isfinite(res).sum(axis=1)
+        fitted = k >= 3
+        ssr = np.nansum(res[fitted] ** 2, axis=1)
+        noise = np.sqrt(ssr / (3 * k[fitted] - 6))  # a rigid fit of k points leaves 3k - 6 degrees of freedom
+        out.append(ClusterFit(cal, rot, t, float(np.median(noise)) if noise.size else float("nan")))
     return out
 
 
 def carried_landmarks(fits: list[ClusterFit]) -> dict:
     """Landmark trajectories (m) carried by fitted clusters (:func:`cluster_fits`).
 
-    Where two clusters carry the same landmark (the knee on the thigh and on the shank), the one
-    whose markers keep their static shape best (smallest :attr:`ClusterFit.residual`) gives it
-    under its label; the other's is keyed ``'<label>@<cluster name>'``.
+    Where two clusters carry the same landmark (the knee on the thigh and on the shank), it is the
+    mean of the two, each weighted by the inverse square of its cluster's
+    :attr:`ClusterFit.residual` (a cluster whose markers no longer keep their static shape counts
+    little: 3.7 mm against 0.6 mm gives it 3 %), frame by frame over the clusters that see it; each
+    cluster's own is kept as ``'<label>@<cluster name>'``.
 
     Returns
     -------
     dict
         ``{landmark label: (N, 3)}``.
     """
-    best = {}
-    for fit in fits:
-        for lab in fit.calibration.landmarks:
-            if lab not in best or fit.residual < best[lab].residual:
-                best[lab] = fit
-    out = {}
+    carriers = {}
     for fit in fits:
         for lab, p in fit.calibration.landmarks.items():
-            key = lab if best[lab] is fit else f"{lab}@{fit.calibration.name}"
-            out[key] = np.einsum("nij,j->ni", fit.rotation, p) + fit.translation
+            carriers.setdefault(lab, []).append((fit, np.einsum("nij,j->ni", fit.rotation, p) + fit.translation))
+    out = {}
+    for lab, versions in carriers.items():
+        if len(versions) == 1:
+            out[lab] = versions[0][1]
+            continue
+        total, weight = 0.0, 0.0
+        for fit, x in versions:
+            w = np.where(np.isfinite(x).all(axis=1), 1.0 / max(fit.residual, 1e-5) ** 2, 0.0)[:, None]
+            total, weight = total + w * np.nan_to_num(x), weight + w
+            out[f"{lab}@{fit.calibration.name}"] = x
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out[lab] = total / weight
     return out
 
 
@@ -370,9 +383,9 @@ def with_static(trial, static, ms=None):
     Both trials must be in the same laboratory axes (one session; rotate afterwards). A marker set
     without clusters calibrates nothing (the static trial may still give the mass). Rebuilt
     landmarks are added to the walking trial's markers under their static-trial labels; a label
-    two clusters carry (the knee on the thigh and on the shank) is taken from the cluster whose
-    markers keep their static shape best (:func:`carried_landmarks`), and the note gives each
-    cluster's fit and how far the other cluster's landmark lies from it.
+    two clusters carry (the knee on the thigh and on the shank) is their mean weighted by how well
+    each cluster keeps its static shape (:func:`carried_landmarks`), and the note gives each
+    cluster's fit and how far apart the two clusters put the landmark.
 
     Parameters
     ----------
@@ -402,12 +415,12 @@ def with_static(trial, static, ms=None):
     clusters = "; ".join(f"{f.calibration.name} ({len(f.calibration.cluster)} markers, fit {1000 * f.residual:.1f} mm)"
                          for f in fits)
     note = f"static calibration ({ms.name}): {', '.join(sorted(rebuilt))} rebuilt from the clusters {clusters}"
-    others = sorted(k for k in every if "@" in k)
-    if others:
+    shared = sorted({k.split("@")[0] for k in every if "@" in k})
+    if shared:
         gaps = []
-        for key in others:
-            lab, cluster = key.split("@")
-            rms = np.sqrt(np.nanmean(np.sum((every[key] - rebuilt[lab]) ** 2, axis=1)))
-            gaps.append(f"{lab} {1000 * rms:.0f} mm from {cluster}'s")
-        note += f"; a landmark two clusters carry is taken from the better-fitting one ({', '.join(gaps)} RMS)"
+        for lab in shared:
+            a, b = (every[k] for k in sorted(every) if k.startswith(f"{lab}@"))
+            gaps.append(f"{lab} {1000 * np.sqrt(np.nanmean(np.sum((a - b) ** 2, axis=1))):.0f} mm")
+        note += (f"; a landmark two clusters carry is their mean weighted by 1/fit^2 (the two apart by "
+                 f"{', '.join(gaps)} RMS)")
     return dataclasses.replace(trial, markers={**trial.markers, **rebuilt}), note
