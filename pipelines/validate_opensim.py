@@ -29,7 +29,8 @@ its static trial and ``--height 1.8``. Then:
    by central differences: the difference shows how much the numerical derivatives matter, and
    that gaitdyn's OpenSim files load in OpenSim and mean the same there.
 
-Not a CI test: CI has no OpenSim.
+With matplotlib in OpenSim's environment it also draws ``comparison.png`` (both engines' moments
+per joint and side, one row per part). Not a CI test: CI has no OpenSim.
 """
 
 from __future__ import annotations
@@ -299,6 +300,43 @@ def compare(gaitdyn_sto: Path, opensim_sto: Path, grf: Path) -> None:
                       f"r {np.corrcoef(a, b)[0, 1]:.4f}, RMS {rms:.2f} N m = {share:.1f} % of OpenSim's range")
 
 
+def plot_comparison(gaitdyn_sto: Path, runs: list[tuple[str, Path]], grf: Path, path: Path) -> Path | None:
+    """gaitdyn's joint moments against each OpenSim run's (one row per run), per joint and side, as
+    ``path`` (PNG); the stances compared shaded. None without matplotlib in OpenSim's environment."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    gn, g = read_table(gaitdyn_sto)
+    fn, f = read_table(grf)
+    fig, axes = plt.subplots(len(runs), 3, figsize=(13, 3.2 * len(runs)), squeeze=False, sharex=True)
+    for row, (title, sto) in zip(axes, runs, strict=True):
+        on, o = read_table(sto)
+        for ax, (joint, coord) in zip(row, JOINTS.items(), strict=True):
+            for (s, pre), colour in zip(SIDES.items(), ("tab:red", "tab:blue"), strict=True):
+                name = f"{coord}_{s}_moment"
+                force = np.interp(o[:, 0], f[:, 0], f[:, fn.index(f"{pre}ground_force_vy")])
+                mine = np.interp(o[:, 0], g[:, 0], g[:, gn.index(name)])
+                for sl in stances(force, np.isfinite(mine)):
+                    ax.axvspan(o[sl.start, 0], o[sl.stop - 1, 0], color=colour, alpha=0.06, lw=0)
+                ax.plot(g[:, 0], g[:, gn.index(name)], color=colour, lw=1.6, label=f"gaitdyn {s}")
+                ax.plot(o[:, 0], o[:, on.index(name)], color=colour, lw=1.0, ls="--", label=f"OpenSim {s}")
+            ax.set_title(f"{title}: {joint}", fontsize=9)
+            ax.set_ylabel(f"{coord}_moment (N m)", fontsize=8)
+            ax.grid(alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("time (s)")
+    axes[0, 0].legend(fontsize=7, ncol=2)
+    fig.suptitle("joint moments (OpenSim sign convention), stances compared shaded", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--gaitdyn", default=str(ROOT / ".venv" / "bin" / "gaitdyn"))
@@ -328,21 +366,25 @@ def main() -> int:
     missing = missing_models(d)
     for setup, name in missing:
         print(f"1. {setup} starts from {name}, which is not in {d}")
-    if missing and generic is None:
+    runs = []
+    if not missing:
+        print("1. the setup files' models are there: running them as they are is not written (they never were "
+              "at hand); part 1 skipped")
+    elif generic is None:
         print("1. OpenSim's scale/IK/ID with the trial's setup files: skipped (give --generic MODEL.osim)")
     else:
-        model = generic if missing else None
-        if model is None:
-            raise SystemExit("1. the setup files' models are there: running them as they are is not written (they "
-                             "never were at hand); give --generic to run part 1 on a generic model")
-        sto = opensim_pipeline(d, model, mass, out)
-        print(f"1. OpenSim's marker placement, IK and ID (the trial's setup files) on {model.name}, "
+        sto = opensim_pipeline(d, generic, mass, out)
+        print(f"1. OpenSim's marker placement, IK and ID (the trial's setup files) on {generic.name}, "
               f"{mass:.2f} kg: {sto}; against gaitdyn's moments.sto")
         compare(gd / "moments.sto", sto, gd / "grf.mot")
+        runs.append((f"1. OpenSim pipeline on {generic.stem}", sto))
     body7 = osim_model(gd / "model.urdf", out / "body7.osim")
     sto = opensim_id(body7, gd / "ik.mot", external_loads(gd / "grf.mot", out / "grf_loads.xml"), out)
     print(f"2. OpenSim's InverseDynamicsTool on gaitdyn's ik.mot, grf.mot and body7 ({body7.name}): {sto}")
     compare(gd / "moments.sto", sto, gd / "grf.mot")
+    figure = plot_comparison(gd / "moments.sto", runs + [("2. OpenSim ID on gaitdyn's files", sto)], gd / "grf.mot",
+                             out / "comparison.png")
+    print(f"figure: {figure}" if figure else "figure: none (no matplotlib in OpenSim's environment)")
     return 0
 
 
