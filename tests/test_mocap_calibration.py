@@ -88,6 +88,12 @@ def test_a_landmark_two_clusters_carry_comes_from_the_one_that_keeps_its_shape()
     equal = [cal.ClusterFit(f.calibration, f.rotation, f.translation, 1e-3) for f in fits]
     both = cal.carried_landmarks(equal)
     assert np.allclose(both["KNEE"], 0.5 * (both["KNEE@thigh"] + both["KNEE@shank"]), atol=1e-12)
+    for m in ("S0", "S1"):  # the shank cluster unseen in frames 10-19 (two of its markers): the thigh's knee there
+        walk[m][10:20] = np.nan
+    gap = cal.carried_landmarks(cal.cluster_fits(walk, cals))
+    assert np.isnan(gap["KNEE@shank"][10:20]).all()
+    assert np.allclose(gap["KNEE"][10:20], gap["KNEE@thigh"][10:20], rtol=0, atol=1e-12)
+    assert np.isfinite(gap["KNEE"]).all()
 
 
 def test_opensim_trial_knee_axis_keeps_its_standing_tilt():
