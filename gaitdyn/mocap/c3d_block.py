@@ -73,21 +73,20 @@ def frame_count(path, params) -> tuple[int, int]:
 
 
 def _words(buf: bytes, kind: str, proc: int, count: int):
-    if kind == "f":
-        if proc == 85:  # DEC: swap the 16-bit halves, then /4
-            raw = np.frombuffer(buf, "<u2", count * 2).reshape(-1, 2)[:, ::-1].copy()
-            return raw.view("<f4").ravel().astype(float) / 4.0
-        return np.frombuffer(buf, (">" if proc == 86 else "<") + "f4", count).astype(float)
-    return np.frombuffer(buf, (">" if proc == 86 else "<") + kind, count).astype(float)
+    """``count`` words of ``buf`` as float64 values (a DEC float divided by 4)."""
+    out = _stored(buf, kind, proc, count).astype(float)
+    return out / 4.0 if kind == "f" and proc == 85 else out
 
 
-def _stored(fh, kind: str, proc: int, count: int) -> np.ndarray:
-    """``count`` data words read from ``fh`` as stored: 32-bit floats (a DEC float made IEEE, not yet
-    divided by 4) or 16-bit integers, in the processor's byte order; no float64 copy of the file."""
-    if kind == "f" and proc == 85:
-        halves = np.fromfile(fh, "<u2", count * 2).reshape(-1, 2)[:, ::-1]
+def _stored(source, kind: str, proc: int, count: int) -> np.ndarray:
+    """``count`` data words of ``source`` (bytes, or an open file at the words) as stored: 32-bit floats
+    (a DEC float made IEEE, not yet divided by 4) or ``kind`` integers (``i2``, ``u2``), in the
+    processor's byte order; no float64 copy of the file."""
+    read = np.frombuffer if isinstance(source, (bytes, bytearray, memoryview)) else np.fromfile
+    if kind == "f" and proc == 85:  # DEC: swap the 16-bit halves
+        halves = read(source, "<u2", count * 2).reshape(-1, 2)[:, ::-1]
         return np.ascontiguousarray(halves).view("<f4").ravel()
-    return np.fromfile(fh, (">" if proc == 86 else "<") + ("f4" if kind == "f" else "i2"), count)
+    return read(source, (">" if proc == 86 else "<") + ("f4" if kind == "f" else kind), count)
 
 
 def _numbers(buf: bytes, kind: str, proc: int, count: int):

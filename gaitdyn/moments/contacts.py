@@ -52,9 +52,16 @@ class FootLoads:
         return np.isfinite(self.cop).all(axis=1)
 
 
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+def runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """``(first, last)`` frame of each run of True in ``mask`` (both included).
+
+    Examples
+    --------
+    >>> runs(np.array([False, True, True, False, True]))
+    [(1, 2), (4, 4)]
+    """
     d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
-    return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1, strict=True))
+    return [(int(a), int(b)) for a, b in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1, strict=True)]
 
 
 def _inside(points: np.ndarray, corners: np.ndarray) -> np.ndarray:
@@ -123,7 +130,7 @@ def assign_plates(plates, lm: dict, rate: float, *, sides=("Right", "Left")) -> 
     any_load = False
     for k, plate in enumerate(plates):
         loaded = plate.loaded & np.isfinite(plate.cop).all(axis=1)
-        for a, b in _runs(loaded):
+        for a, b in runs(loaded):
             any_load = True
             sl = slice(a, b + 1)
             side, crowded = _foot_on(plate, sl, mids, grounded, sides)

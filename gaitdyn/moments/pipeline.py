@@ -180,14 +180,16 @@ def _cycles(events, loads, time, sides, notes: list, cutoff) -> tuple[Cycle, ...
     return tuple(out)
 
 
-def _frame_positions(model, q, frame) -> np.ndarray:
-    """World position (N, 3), m, of the model's ``frame`` at each configuration of ``q``."""
+def _frame_positions(model, q, *frames) -> np.ndarray:
+    """World positions (N, len(frames), 3), m, of the model's ``frames`` at each configuration of ``q``
+    (one forward-kinematics pass per configuration for all of them)."""
     data = model.createData()
-    fid = model.getFrameId(frame)
-    out = np.empty((len(q), 3))
+    fids = [model.getFrameId(f) for f in frames]
+    out = np.empty((len(q), len(fids), 3))
     for i, qi in enumerate(q):
         pin.forwardKinematics(model, data, qi)
-        out[i] = pin.updateFramePlacement(model, data, fid).translation
+        for j, fid in enumerate(fids):
+            out[i, j] = pin.updateFramePlacement(model, data, fid).translation
     return out
 
 
@@ -199,7 +201,7 @@ def foot_contact(model, q, lm_side, foot: FootLoads, k: str) -> ContactLoad:
     the ankle is the measured one.
     """
     shift = np.zeros((len(q), 3))
-    shift[:, :2] = _frame_positions(model, q, f"ajc_{k}")[:, :2] - lm_side["ankle"][:, :2]
+    shift[:, :2] = _frame_positions(model, q, f"ajc_{k}")[:, 0, :2] - lm_side["ankle"][:, :2]
     cop = foot.cop + shift
     cop[:, 2] = 0.0
     return ContactLoad(f"foot_{k}", force=foot.force, cop=cop, moment=foot.free_moment)
@@ -419,8 +421,7 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
                **_ground_columns(loads, sides)}
     check_result_columns(trial.time, columns, "the force plates' calibration (FORCE_PLATFORM:CAL_MATRIX, "
                          "ANALOG:SCALE, OFFSET, GEN_SCALE) and the markers")
-    columns = mask_off_plate(columns, inverse, trial.time, events, {s: loads[s] for s in all_sides}, sides,
-                             options.cutoff, notes)
+    columns = mask_off_plate(columns, inverse, trial.time, events, loads, sides, options.cutoff, notes)
     cycles = _cycles(events, loads, trial.time, sides, notes, options.cutoff)
     for s in sides:
         mine = [c for c in cycles if c.side is s]
@@ -502,8 +503,9 @@ def _model_events(pm, q, time, known, sides, urdf) -> list[Event]:
     pelvis = np.zeros((len(q), 3))
     pelvis[:, :2] = q[:, :2]
     out = []
-    for side in sides:
-        heel, toe = (_frame_positions(pm, q, f"{p}_{side.code}") for p in ("heel", "toe"))
+    feet = _frame_positions(pm, q, *(f"{p}_{s.code}" for s in sides for p in ("heel", "toe")))
+    for k, side in enumerate(sides):
+        heel, toe = feet[:, 2 * k], feet[:, 2 * k + 1]
         out += unmatched(zeni_events(time, heel, toe, pelvis, side=side.value), known, window=0.15)
     return out
 

@@ -32,7 +32,7 @@ import numpy as np
 from gaitdyn.conventions import parse_column, parse_joint
 from gaitdyn.mocap.plate_filter import response_time
 from gaitdyn.mocap.trial import Event
-from gaitdyn.moments.contacts import plate_cover
+from gaitdyn.moments.contacts import plate_cover, runs
 
 __all__ = ["force_contacts", "is_kinetic", "mask_off_plate", "mask_unmeasured", "stance_spans", "trial_ends",
            "unmeasured_stances"]
@@ -129,12 +129,9 @@ def force_contacts(loads: dict, time) -> list[Event]:
     last = len(time) - 1
     events = []
     for index, (side, foot) in enumerate(loads.items()):
-        loaded = np.concatenate([[0], (foot.force[:, 1] > CONTACT_N).astype(np.int8), [0]])
-        edges = np.diff(loaded)
-        runs = [(int(a), int(b)) for a, b in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1,
-                                                  strict=True) if time[b] - time[a] >= MIN_CONTACT_S]
-        foot.contacts = [(index, a, b, a > 0 and b < last) for a, b in runs]
-        for a, b in runs:
+        kept = [(a, b) for a, b in runs(foot.force[:, 1] > CONTACT_N) if time[b] - time[a] >= MIN_CONTACT_S]
+        foot.contacts = [(index, a, b, a > 0 and b < last) for a, b in kept]
+        for a, b in kept:
             if a > 0:
                 events.append(Event("Foot Strike", side.value, float(time[a])))
             if b < last:
@@ -151,7 +148,7 @@ def mask_off_plate(columns: dict, inverse: dict, time, events, loads, sides, cut
     the spans of the ``sides`` reported.
     """
     lead = response_time(cutoff)
-    unmeasured = unmeasured_stances(events, loads, time, loads, lead)
+    unmeasured = unmeasured_stances(events, loads, time, tuple(loads), lead)
     ends = trial_ends(time, lead)
     columns = mask_unmeasured(columns, inverse, time, {s: unmeasured[s] + ends for s in loads})
     for s in sides:

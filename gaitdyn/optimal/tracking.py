@@ -165,12 +165,9 @@ def foot_flat_angle(foot: np.ndarray, percent: np.ndarray, *, window: float = 7.
     >>> foot_flat_angle(foot + 0.02, pct)  # flat from 10 to 30 %, at 0.02 rad
     0.02
     """
-    step = percent[1] - percent[0]
-    width = max(2, int(round(window / step)) + 1)
-    starts = np.arange(0, int(np.searchsorted(percent, within)) - width + 1)
-    spans = [np.ptp(foot[i:i + width]) for i in starts]
-    i = int(starts[int(np.argmin(spans))])
-    return float(np.median(foot[i:i + width]))
+    width = max(2, int(round(window / (percent[1] - percent[0]))) + 1)
+    windows = np.lib.stride_tricks.sliding_window_view(foot[:int(np.searchsorted(percent, within))], width)
+    return float(np.median(windows[int(np.argmin(np.ptp(windows, axis=1)))]))
 
 
 def pelvis_height(problem: HalfStride, s: np.ndarray, clearance: float = -0.003) -> np.ndarray:
