@@ -10,7 +10,8 @@ Every other module imports these facts from here instead of restating them.
   -tau_ankle``); :data:`ANGLE_SIGNS`: Pinocchio's ``q`` -> the clinical angle (hip flexion ``+q``,
   knee flexion ``-q``: the models' knee is positive in extension, ankle dorsiflexion ``+q``).
 - :data:`OPENSIM_COORDINATES` and :data:`OPENSIM_TO_CLINICAL`: OpenSim's gait-model coordinate names
-  (gait2392/Rajagopal) and their clinical meaning and sign.
+  with gait2392's signs (knee negative in flexion; Rajagopal 2015's knee is positive in flexion) and
+  their clinical meaning and sign.
 - :func:`column_name` / :func:`parse_column`: result columns are ``<subject>_<side>_<quantity>_<unit>``
   (``knee_r_extension_moment_Nm_per_kg``, ``grf_l_Fy_N``, ``hip_r_flexion_deg``); build and read them
   only through this pair, and joint or segment names (``knee_r``) through :func:`joint_name` /

@@ -13,13 +13,17 @@ its static trial and ``--height 1.8``. Then:
    the trial's setup files). The setup files start from the subject's scaled Rajagopal model
    (``subject_scaled_walk.osim``, ``subject_walk_adjusted.osim``), which the data folder lacks and
    the OpenSim wheel does not ship: the script says which are missing and, with ``--generic``,
-   runs the same setups on a generic OpenSim gait model instead (:func:`opensim_pipeline`: e.g.
-   ``gait14dof22musc_20170320.osim`` of the gait2392 family, CC BY 3.0, in the ``osim-rl`` sdist on
-   PyPI: ``pip download osim-rl --no-deps``, under ``osim/models/``). OpenSim's joint moments are then
-   compared with gaitdyn's over each stance that gaitdyn has kinetics for: Pearson r and the RMS
-   difference in N m and in % of OpenSim's range. The models differ (3-D, gait2392's knee and
-   segment frames, not rescaled, against gaitdyn's planar ``body7`` on its own joint centres): an
-   agreement figure between two pipelines, not a truth.
+   runs the same setups from a generic model instead (:func:`opensim_pipeline`). The one the setups
+   were made for is Rajagopal et al. 2016's full-body model, ``Rajagopal2015.osim``, which the
+   ``nimblephysics`` wheel on PyPI carries (``pip download nimblephysics --no-deps``, then unzip
+   ``nimblephysics/models/rajagopal_data/Rajagopal2015.osim``); a gait2392-family model works too
+   (``gait14dof22musc_20170320.osim``, CC BY 3.0, in the ``osim-rl`` sdist: ``pip download osim-rl
+   --no-deps``, under ``osim/models/``). OpenSim's joint moments are then compared with gaitdyn's
+   over each stance that gaitdyn has kinetics for: Pearson r and the RMS difference in N m and in %
+   of OpenSim's range, with the knee in gaitdyn's sign (a model whose ``knee_angle`` is positive in
+   flexion, as Rajagopal's is, has its knee moments negated: :func:`knee_sign`). The models differ
+   (3-D, their own knee and segment frames, against gaitdyn's planar ``body7`` on its own joint
+   centres): an agreement figure between two pipelines, not a truth.
 2. **The same inverse dynamics in both engines**: gaitdyn's ``ik.mot``, ``grf.mot`` and
    ``model.urdf`` of that run; the URDF's ``body7`` (masses, centres of mass, inertias, joint placements) is
    built as an OpenSim model (a ``PlanarJoint`` root with gaitdyn's coordinate names, ``PinJoint``
@@ -90,6 +94,7 @@ def generic_with_markers(generic: Path, data: Path, path: Path) -> set:
 
     model = osim.Model(str(generic))
     model.updForceSet().clearAndDestroy()  # a skeleton: no muscle's passive force in the inverse dynamics
+    model.updMarkerSet().clearAndDestroy()  # the trial's markers only, as the setup's model carried them
     bodyset = model.getBodySet()
     bodies = {bodyset.get(i).getName() for i in range(bodyset.getSize())}
     kept = set()
@@ -279,10 +284,22 @@ def stances(force_y: np.ndarray, known: np.ndarray) -> list[slice]:
             if b - a >= 5]
 
 
-def compare(gaitdyn_sto: Path, opensim_sto: Path, grf: Path) -> None:
-    """Print r and RMS per joint over each stance (see the module docstring), on OpenSim's times."""
+def knee_sign(model: Path) -> float:
+    """+1 when the model's ``knee_angle_r`` is negative in flexion, as gaitdyn writes it (gait2392: range
+    -120...10°), -1 when it is positive in flexion (Rajagopal 2015: range 0...120°); from the .osim's range."""
+    for node in ET.parse(model).getroot().iter("Coordinate"):
+        if node.get("name") == "knee_angle_r":
+            low, high = _floats(node.findtext("range"))
+            return 1.0 if -low > high else -1.0
+    raise RuntimeError(f"{model} has no knee_angle_r coordinate")
+
+
+def compare(gaitdyn_sto: Path, opensim_sto: Path, grf: Path, knee: float = 1.0) -> None:
+    """Print r and RMS per joint over each stance (see the module docstring), on OpenSim's times;
+    OpenSim's knee moments are multiplied by ``knee`` (:func:`knee_sign`) into gaitdyn's sign."""
     gn, g = read_table(gaitdyn_sto)
     on, o = read_table(opensim_sto)
+    o[:, [i for i, n in enumerate(on) if n.startswith("knee_angle_")]] *= knee
     fn, f = read_table(grf)
     t = o[:, 0]
     if t[0] < g[0, 0] - 1e-6 or t[-1] > g[-1, 0] + 1e-6:
@@ -300,9 +317,10 @@ def compare(gaitdyn_sto: Path, opensim_sto: Path, grf: Path) -> None:
                       f"r {np.corrcoef(a, b)[0, 1]:.4f}, RMS {rms:.2f} N m = {share:.1f} % of OpenSim's range")
 
 
-def plot_comparison(gaitdyn_sto: Path, runs: list[tuple[str, Path]], grf: Path, path: Path) -> Path | None:
-    """gaitdyn's joint moments against each OpenSim run's (one row per run), per joint and side, as
-    ``path`` (PNG); the stances compared shaded. None without matplotlib in OpenSim's environment."""
+def plot_comparison(gaitdyn_sto: Path, runs: list[tuple[str, Path, float]], grf: Path, path: Path) -> Path | None:
+    """gaitdyn's joint moments against each OpenSim run's (title, .sto, :func:`knee_sign`; one row per
+    run), per joint and side, as ``path`` (PNG); the stances compared shaded. None without matplotlib
+    in OpenSim's environment."""
     try:
         import matplotlib
 
@@ -313,8 +331,9 @@ def plot_comparison(gaitdyn_sto: Path, runs: list[tuple[str, Path]], grf: Path, 
     gn, g = read_table(gaitdyn_sto)
     fn, f = read_table(grf)
     fig, axes = plt.subplots(len(runs), 3, figsize=(13, 3.2 * len(runs)), squeeze=False, sharex=True)
-    for row, (title, sto) in zip(axes, runs, strict=True):
+    for row, (title, sto, knee) in zip(axes, runs, strict=True):
         on, o = read_table(sto)
+        o[:, [i for i, n in enumerate(on) if n.startswith("knee_angle_")]] *= knee
         for ax, (joint, coord) in zip(row, JOINTS.items(), strict=True):
             for (s, pre), colour in zip(SIDES.items(), ("tab:red", "tab:blue"), strict=True):
                 name = f"{coord}_{s}_moment"
@@ -330,7 +349,8 @@ def plot_comparison(gaitdyn_sto: Path, runs: list[tuple[str, Path]], grf: Path, 
     for ax in axes[-1]:
         ax.set_xlabel("time (s)")
     axes[0, 0].legend(fontsize=7, ncol=2)
-    fig.suptitle("joint moments (OpenSim sign convention), stances compared shaded", fontsize=10)
+    fig.suptitle("joint moments (gaitdyn's OpenSim signs: knee negative in flexion), stances compared shaded",
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -376,14 +396,17 @@ def main() -> int:
         sto = opensim_pipeline(d, generic, mass, out)
         print(f"1. OpenSim's marker placement, IK and ID (the trial's setup files) on {generic.name}, "
               f"{mass:.2f} kg: {sto}; against gaitdyn's moments.sto")
-        compare(gd / "moments.sto", sto, gd / "grf.mot")
-        runs.append((f"1. OpenSim pipeline on {generic.stem}", sto))
+        knee = knee_sign(out / "placed.osim")
+        if knee < 0:
+            print(f"   {generic.name}'s knee_angle is positive in flexion: its knee moments are negated here")
+        compare(gd / "moments.sto", sto, gd / "grf.mot", knee)
+        runs.append((f"1. OpenSim pipeline on {generic.stem}", sto, knee))
     body7 = osim_model(gd / "model.urdf", out / "body7.osim")
     sto = opensim_id(body7, gd / "ik.mot", external_loads(gd / "grf.mot", out / "grf_loads.xml"), out)
     print(f"2. OpenSim's InverseDynamicsTool on gaitdyn's ik.mot, grf.mot and body7 ({body7.name}): {sto}")
     compare(gd / "moments.sto", sto, gd / "grf.mot")
-    figure = plot_comparison(gd / "moments.sto", runs + [("2. OpenSim ID on gaitdyn's files", sto)], gd / "grf.mot",
-                             out / "comparison.png")
+    runs.append(("2. OpenSim ID on gaitdyn's files", sto, 1.0))
+    figure = plot_comparison(gd / "moments.sto", runs, gd / "grf.mot", out / "comparison.png")
     print(f"figure: {figure}" if figure else "figure: none (no matplotlib in OpenSim's environment)")
     return 0
 

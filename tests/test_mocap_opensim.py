@@ -66,6 +66,17 @@ def test_sto_round_trip_is_exact_and_header_keys(tmp_path):
     assert np.allclose(clin["pelvis_forward"], data[:, 1])  # translations not converted
 
 
+def test_a_rajagopal_coordinates_table_is_refused_not_read_with_gait2392_knee_signs():
+    """Rajagopal 2015's knee_angle is positive in flexion (its knee carries knee_angle_r_beta): read
+    with gait2392's signs, a 60° flexed knee would come out as 60° hyperextended."""
+    from gaitdyn.errors import FileFormatError
+
+    t = Table(["knee_angle_r", "knee_angle_r_beta"], np.zeros(1), np.array([[60.0, 1.0]]), {"inDegrees": "yes"},
+              "opensim_ik")
+    with pytest.raises(FileFormatError, match="knee_angle_r_beta.*positive in flexion"):
+        clinical_from_opensim(t)
+
+
 def test_grf_round_trip_and_moments(tmp_path):
     n = 30
     plates = []

@@ -3,8 +3,10 @@
 OpenSim's ground frame is already X forward, Y up, Z right, so nothing is rotated here. Numbers
 are written with 17 significant digits (``%.17g``): written-then-read values are bit-identical.
 
-OpenSim gait-model coordinates (gait2392/Rajagopal) and their clinical meaning
-(:data:`gaitdyn.conventions.OPENSIM_TO_CLINICAL`):
+OpenSim gait-model coordinates, with gait2392's signs (the files gaitdyn writes), and their clinical
+meaning (:data:`gaitdyn.conventions.OPENSIM_TO_CLINICAL`). Rajagopal 2015's model and its descendants
+name the same coordinates but their ``knee_angle_r/l`` is positive in flexion (range 0...120°):
+:func:`clinical_from_opensim` refuses their tables (they carry ``knee_angle_r_beta``).
 
 =================  ========================  =====  ==========================================
 OpenSim            clinical                  sign   note
@@ -460,7 +462,13 @@ def grf_to_table(plates, time, *, name="ground_reactions", nan_to=0.0):
 
 
 def clinical_from_opensim(table: Table):
-    """Clinical angles (rad; translations in m) from an OpenSim coordinates table.
+    """Clinical angles (rad; translations in m) from an OpenSim coordinates table with gait2392's signs.
+
+    Raises
+    ------
+    FileFormatError
+        The table has a ``knee_angle_<side>_beta`` column: its model is Rajagopal 2015's family,
+        whose ``knee_angle`` is positive in flexion, the opposite of gait2392's.
 
     Examples
     --------
@@ -469,6 +477,11 @@ def clinical_from_opensim(table: Table):
     >>> round(float(np.rad2deg(clinical_from_opensim(t)["knee_flexion_r"][0])), 6)
     60.0
     """
+    beta = [c for c in table.columns if re.fullmatch(r"knee_angle_[rl]_beta", c)]
+    if beta:
+        raise FileFormatError(f"{table.name or 'coordinates table'}: column {beta[0]!r} says a Rajagopal-family "
+                              "model, whose knee_angle is positive in flexion; these signs are gait2392's "
+                              "(knee_angle negative in flexion)")
     vals = table.angles_in_radians()
     return {OPENSIM_TO_CLINICAL[k][0]: OPENSIM_TO_CLINICAL[k][1] * v
             for k, v in vals.items() if k in OPENSIM_TO_CLINICAL}
