@@ -161,37 +161,47 @@ def plot_group(curves, units: str, path: str | Path) -> str:
     return str(path)
 
 
+def load_plotting() -> None:
+    """A worker's first task: import the group figures' modules (matplotlib, about 0.6 s).
+
+    Done while the trials run, not after the last one, when the figures (:func:`plot_group`) would
+    wait for it, the import then competing with this process's tables for the cores.
+    """
+    import gaitdyn.viz.group_plots  # noqa: F401
+
+
 def _to_do(trials: list[TrialSource], out: Path, options, plots: bool) -> list[TrialSource]:
     """The trials without a complete result of these options in ``out`` (no result folder: nothing to hash)."""
     return [t for t in trials if not ((out / t.trial).is_dir()
                                       and is_done(out / t.trial, options, t, plots, sha256(t.path)))]
 
 
-def _read_results(trials: list[TrialSource], out: Path) -> tuple[list, list[dict]]:
-    """``(trial, subject, condition, long table)`` and the summary row of every trial with a complete result."""
+def _read_result(t: TrialSource, out: Path):
+    """``((trial, subject, condition, long table), summary row)`` of a trial's complete result, else None."""
     import pyarrow.parquet as pq
 
-    parts, summary = [], []
-    for t in trials:
-        folder = out / t.trial
-        if (folder / CYCLES).is_file() and (folder / SUMMARY).is_file():
-            parts.append((t.trial, t.subject, t.condition, pq.read_table(folder / CYCLES)))
-            summary.append({"trial": t.trial, "subject": t.subject, "condition": t.condition,
-                            **json.loads((folder / SUMMARY).read_text())})
-    return parts, summary
+    folder = out / t.trial
+    if not ((folder / CYCLES).is_file() and (folder / SUMMARY).is_file()):
+        return None
+    return ((t.trial, t.subject, t.condition, pq.read_table(folder / CYCLES)),
+            {"trial": t.trial, "subject": t.subject, "condition": t.condition,
+             **json.loads((folder / SUMMARY).read_text())})
 
 
-def _collect_tables(trials: list[TrialSource], out: Path, client=None) -> dict[str, Path]:
+def _collect_tables(trials: list[TrialSource], out: Path, client=None, read: dict | None = None) -> dict[str, Path]:
     """Write the batch tables and group plots over every trial with a complete result.
 
-    With a Dask ``client`` the group figures (the slowest part) are drawn on its workers, in
-    parallel, while this process writes the tables.
+    ``read``: trial -> :func:`_read_result`, for the trials read already (as they completed). With a
+    Dask ``client`` the group figures (the slowest part) are drawn on its workers, in parallel,
+    while this process writes the tables.
     """
     import pyarrow.parquet as pq
 
     from gaitdyn.io import atomic_write
 
-    parts, summary = _read_results(trials, out)
+    read = read or {}
+    results = [r for r in (read[t.trial] if t.trial in read else _read_result(t, out) for t in trials) if r]
+    parts, summary = [r[0] for r in results], [r[1] for r in results]
     if not parts:
         return {}
     written = {"cycles": out / "cycles.parquet", "summary": out / "summary.csv", "group": out / "group.csv"}
@@ -264,14 +274,15 @@ def run_batch(trials: list[TrialSource], out: str | Path, *, options=None, plots
     phases, t = report.phases, time.perf_counter()
     with ExitStack() as stack:
         client = stack.enter_context(dask_client(scheduler, workers, memory_limit)) if todo else None
+        read = {}  # the completed trials' tables, read while the others run
         if client is not None:
             phases["start"], t = time.perf_counter() - t, time.perf_counter()
-            _run(client, todo, out, options, plots, progress, say, report)
+            _run(client, todo, out, options, plots, progress, say, report, read)
             phases["trials"], t = time.perf_counter() - t, time.perf_counter()
         failed = [{"trial": o.trial, "error": o.error} for o in report.processed if o.error]
         report.failed = {r["trial"]: r["error"] for r in failed}
         tables.write_csv(out / "failures.csv", failed, fields=["trial", "error"])
-        report.outputs = {"failures": out / "failures.csv", **_collect_tables(trials, out, client)}
+        report.outputs = {"failures": out / "failures.csv", **_collect_tables(trials, out, client, read)}
         phases["tables"], t = time.perf_counter() - t, time.perf_counter()
     if todo:
         phases["close"] = time.perf_counter() - t
@@ -280,15 +291,19 @@ def run_batch(trials: list[TrialSource], out: str | Path, *, options=None, plots
     return report
 
 
-def _run(client, todo, out, options, plots, progress, say, report) -> None:
+def _run(client, todo, out, options, plots, progress, say, report, read: dict) -> None:
+    """The trials on the cluster; each completed one's tables into ``read`` (:func:`_read_result`)."""
     import importlib.util
 
     from distributed import as_completed
 
     if importlib.util.find_spec("bokeh") and "dashboard" in client.scheduler_info().get("services", {}):
         say(f"Dask dashboard: {client.dashboard_link}")
+    # held until the end, or Dask would forget them; what becomes of them does not matter
+    warm = [client.submit(load_plotting, workers=[w], pure=False, priority=1)
+            for w in client.scheduler_info()["workers"]]
     futures = client.map(process_trial, todo, out=out.resolve(), options=options, plots=plots, pure=False)
-    names = {f.key: t.trial for f, t in zip(futures, todo, strict=True)}
+    sources = {f.key: t for f, t in zip(futures, todo, strict=True)}
     bar = _progress(len(todo), progress)
     done = failed = 0
     try:
@@ -296,15 +311,17 @@ def _run(client, todo, out, options, plots, progress, say, report) -> None:
             try:
                 outcome = fut.result()
             except Exception as exc:  # the worker died on it (KilledWorker) or the cluster lost it
-                outcome = TrialOutcome(names[fut.key], f"{type(exc).__name__}: worker lost while running it "
+                outcome = TrialOutcome(sources[fut.key].trial, f"{type(exc).__name__}: worker lost while running it "
                                        f"(killed, or over its memory limit): {exc}".splitlines()[0])
             report.processed.append(outcome)
+            if outcome.error is None:
+                read[outcome.trial] = _read_result(sources[fut.key], out)
             done, failed = done + (outcome.error is None), failed + (outcome.error is not None)
             bar.set_postfix_str(f"done {done}, failed {failed}, remaining {len(todo) - done - failed}")
             bar.update()
             fut.release()
     except KeyboardInterrupt:
-        client.cancel(futures)
+        client.cancel(futures + warm)
         bar.close()
         say(f"interrupted: {done} trial(s) done, {len(todo) - done - failed} not finished (rerun to resume)")
         raise

@@ -113,13 +113,35 @@ def long_table(parts):
 
 
 def trial_means(long):
-    """Each trial's mean curve over its cycles: ``trial, condition, side, variable, percent, value``."""
+    """Each trial's mean curve over its cycles: ``trial, condition, side, variable, percent, value``.
+
+    The long table comes in blocks of 101 rows (one cycle of one variable, percent 0-100:
+    :func:`trial_table`); the blocks of each (trial, side, variable) are averaged per percent,
+    nulls (no kinetics) left out, null where every cycle is null.
+    """
     import pyarrow as pa
 
-    keys = ["trial", "condition", "side", "variable", "percent"]
-    means = long.group_by(keys, use_threads=False).aggregate([("value", "mean")]).rename_columns([*keys, "value"])
-    return pa.table({k: means[k].cast(pa.string()) if k != "percent" else means[k] for k in keys}
-                    | {"value": means["value"]})
+    n_pct = len(PERCENT)
+    if long.num_rows % n_pct or not np.array_equal(long["percent"].to_numpy()[:n_pct], PERCENT):
+        raise ValueError("the long table is not in blocks of one cycle (percent 0-100)")
+    keys = ["trial", "condition", "side", "variable"]
+    columns = {k: long[k].unify_dictionaries().combine_chunks() for k in keys}
+    block = np.stack([columns[k].indices.to_numpy()[::n_pct] for k in keys], axis=1)  # (blocks, 4)
+    groups, which = np.unique(block, axis=0, return_inverse=True)
+    values = long["value"].to_numpy(zero_copy_only=False).reshape(-1, n_pct)  # nulls: NaN
+    known = np.isfinite(values)
+    cell = (which.reshape(-1, 1) * n_pct + np.arange(n_pct)).ravel()  # (group, percent) of each value
+    size = len(groups) * n_pct
+    sums = np.bincount(cell, np.where(known, values, 0.0).ravel(), size)
+    counts = np.bincount(cell, known.ravel(), size)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = sums / counts
+    out = {k: pa.DictionaryArray.from_arrays(np.repeat(groups[:, i], n_pct).astype(np.int32),
+                                             columns[k].dictionary).cast(pa.string())
+           for i, k in enumerate(keys)}
+    out["percent"] = np.tile(PERCENT, len(groups))
+    out["value"] = pa.array(mean, mask=counts == 0)
+    return pa.table(out).select(["trial", "condition", "side", "variable", "percent", "value"])
 
 
 def group_table(means):
