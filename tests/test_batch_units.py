@@ -130,3 +130,39 @@ def test_summary_of_a_longer_trial_is_json(tmp_path):
         on_plate = [c for c in result.cycles_of({"r": "Right", "l": "Left"}[k]) if c.on_plate]
         assert row[f"cycles_on_plate_{k}"] == len(on_plate) >= 1
         assert row[f"cycles_{k}"] >= 5
+
+
+def test_trial_means_leave_out_nulls_per_percent_and_keep_trials_apart():
+    """Each (trial, side, variable) mean over its cycles, percent by percent, nulls (no kinetics)
+    left out and null where every cycle is null; checked cell by cell against a plain loop."""
+    import pyarrow as pa
+
+    from gaitdyn.batch import tables
+
+    rng = np.random.default_rng(3)
+    parts, expected = [], {}
+    for trial, condition in (("a", "slow"), ("b", "fast"), ("c", "slow")):
+        side, cycle, variable, value = [], [], [], []
+        for s in ("r", "l"):
+            for v in ("knee_deg", "hip_moment_Nm_per_kg"):
+                n = int(rng.integers(1, 4))
+                block = rng.normal(size=(n, 101))
+                block[rng.uniform(size=block.shape) < 0.3] = np.nan
+                block[:, 7] = np.nan  # no cycle known there
+                for k in range(n):
+                    side += [s] * 101
+                    cycle += [k + 1] * 101
+                    variable += [v] * 101
+                    value += list(block[k])
+                for p in range(101):
+                    known = block[:, p][np.isfinite(block[:, p])]
+                    expected[(trial, condition, s, v, p)] = known.mean() if known.size else None
+        parts.append((trial, "subject", condition, pa.table({
+            "side": pa.array(side).dictionary_encode(), "cycle": pa.array(cycle, pa.int32()),
+            "percent": np.tile(tables.PERCENT, len(value) // 101),
+            "variable": pa.array(variable).dictionary_encode(), "value": pa.array(value, from_pandas=True)})))
+    means = tables.trial_means(tables.long_table(parts))
+    got = {(r["trial"], r["condition"], r["side"], r["variable"], r["percent"]): r["value"] for r in means.to_pylist()}
+    assert got.keys() == expected.keys()
+    for key, value in expected.items():
+        assert (got[key] is None) if value is None else got[key] == pytest.approx(value, rel=1e-12), key
