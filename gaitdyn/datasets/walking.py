@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitdyn.processing.runs import runs
+
 #: The shipped solution and the subject and speed it is of.
 BUILTIN = Path(__file__).with_name("data") / "tracking_male_1.80m_72.6kg_1.3mps.npz"
 BUILTIN_KEY = (1.80, 72.6, "male", 1.3)
@@ -134,11 +136,7 @@ def foot_contacts(time: np.ndarray, fy: dict) -> list[Stance]:
     """
     out = []
     for side, f in fy.items():
-        on = f >= LOADED_N
-        edges = np.flatnonzero(np.diff(on.astype(np.int8)))
-        starts = np.concatenate([[0] if on[0] else [], edges[~on[edges]] + 1]).astype(int)
-        ends = np.concatenate([edges[on[edges]], [len(f) - 1] if on[-1] else []]).astype(int)
-        for first, last in zip(starts, ends, strict=True):
+        for first, last in runs(f >= LOADED_N):
             above = np.flatnonzero(f[first:last + 1] >= EVENT_N) + first
             if above.size == 0:
                 continue

@@ -16,6 +16,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from gaitdyn.errors import GapTooLongError, InputShapeError
+from gaitdyn.processing.runs import runs
 
 __all__ = ["Gap", "find_gaps", "fill_gaps", "fill_trial_gaps", "trim_to_valid"]
 
@@ -45,12 +46,6 @@ class Gap(NamedTuple):
         return f"{self.marker}: frames {self.first}-{self.last}, {self.length:.3f} s{kind}"
 
 
-def _runs(missing):
-    m = np.concatenate([[False], missing, [False]])
-    d = np.diff(m.astype(np.int8))
-    return np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
-
-
 def find_gaps(x, /, rate, *, name="marker") -> list[Gap]:
     """List the runs of missing samples of one trajectory.
 
@@ -73,11 +68,7 @@ def find_gaps(x, /, rate, *, name="marker") -> list[Gap]:
     x = np.asarray(x, float)
     missing = ~np.isfinite(x.reshape(x.shape[0], -1)).all(axis=1)
     n = len(missing)
-    starts, stops = _runs(missing)
-    return [
-        Gap(name, int(a), int(b), (b - a + 1) / rate, bool(a == 0 or b == n - 1))
-        for a, b in zip(starts, stops, strict=True)
-    ]
+    return [Gap(name, a, b, (b - a + 1) / rate, a == 0 or b == n - 1) for a, b in runs(missing)]
 
 
 def fill_gaps(markers, /, rate, *, max_gap=0.1, on_long="raise", edges="raise", labels=None):

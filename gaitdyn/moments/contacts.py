@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gaitdyn.errors import NoGaitCycleError
+from gaitdyn.processing.runs import runs
 
 
 @dataclass
@@ -50,18 +51,6 @@ class FootLoads:
     def loaded(self) -> np.ndarray:
         """Frames where the foot carries a plate's load."""
         return np.isfinite(self.cop).all(axis=1)
-
-
-def runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """``(first, last)`` frame of each run of True in ``mask`` (both included).
-
-    Examples
-    --------
-    >>> runs(np.array([False, True, True, False, True]))
-    [(1, 2), (4, 4)]
-    """
-    d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
-    return [(int(a), int(b)) for a, b in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1, strict=True)]
 
 
 def _inside(points: np.ndarray, corners: np.ndarray) -> np.ndarray:

@@ -32,7 +32,8 @@ import numpy as np
 from gaitdyn.conventions import parse_column, parse_joint
 from gaitdyn.mocap.plate_filter import response_time
 from gaitdyn.mocap.trial import Event
-from gaitdyn.moments.contacts import plate_cover, runs
+from gaitdyn.moments.contacts import plate_cover
+from gaitdyn.processing.runs import runs
 
 __all__ = ["force_contacts", "is_kinetic", "mask_off_plate", "mask_unmeasured", "stance_spans", "trial_ends",
            "unmeasured_stances"]

@@ -5,7 +5,8 @@ Time is on the first axis of every signal; any trailing shape is processed in on
 - :mod:`~gaitdyn.processing.filters`: zero-lag Butterworth, boxcar analog -> point resampling,
   interpolating resampling and a rate-based :func:`derivative`;
 - :mod:`~gaitdyn.processing.derivatives`: central-difference and spline derivatives on sample
-  times (:func:`differentiate`).
+  times (:func:`differentiate`);
+- :mod:`~gaitdyn.processing.runs`: the runs of True in a boolean series (:func:`runs`).
 
 Nothing here imports any other gaitdyn package but :mod:`gaitdyn.errors`.
 
@@ -17,6 +18,7 @@ array([0., 2.])
 
 from gaitdyn.processing.derivatives import central_difference, differentiate, spline_derivative
 from gaitdyn.processing.filters import butter, butter_gain, derivative, resample, resample_to_points
+from gaitdyn.processing.runs import runs
 
 __all__ = [
     "butter",
@@ -26,5 +28,6 @@ __all__ = [
     "differentiate",
     "resample",
     "resample_to_points",
+    "runs",
     "spline_derivative",
 ]

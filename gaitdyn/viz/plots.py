@@ -56,6 +56,7 @@ from gaitdyn.conventions import side_of
 from gaitdyn.errors import FileFormatError, InputShapeError
 from gaitdyn.io import atomic_write
 from gaitdyn.mocap.events import nan_mean_sd
+from gaitdyn.processing.runs import runs
 
 #: Line colours per side (right red, left blue, as the models' legs).
 SIDE_COLOURS = {"r": "#c8372d", "l": "#2d5fc8", "right": "#c8372d", "left": "#2d5fc8"}
@@ -294,9 +295,7 @@ def stance_phases(force: np.ndarray) -> list[tuple[int, int]]:
     """
     fy = np.asarray(force, float)[:, 1]
     on = np.isfinite(fy) & (fy != 0)
-    edges = np.flatnonzero(np.diff(np.r_[0, on.astype(np.int8), 0]))
-    runs = zip(edges[::2], edges[1::2] - 1, strict=True)
-    return [(int(a), int(b)) for a, b in runs if a > 0 and b < len(fy) - 1 and b > a]
+    return [(a, b) for a, b in runs(on) if a > 0 and b < len(fy) - 1 and b > a]
 
 
 def plot_grf(time, forces: Mapping[str, np.ndarray], /, *, body_weight: float | None = None, path=None,
