@@ -60,7 +60,7 @@ from gaitdyn.mocap.events import gait_cycles, plate_events, stride_outliers, unm
 from gaitdyn.mocap.frames import apply_rotation, lab_to_isb
 from gaitdyn.mocap.kinematics import angle_from_vertical, joint_angles, segment_angles
 from gaitdyn.mocap.opensim import grf_from_table, read_sto
-from gaitdyn.mocap.plate_filter import filter_wrench, response_time
+from gaitdyn.mocap.plate_filter import filter_wrench
 from gaitdyn.mocap.readers import read_trial
 from gaitdyn.mocap.trial import Event, Trial, centre_of_pressure
 from gaitdyn.models import load, read_urdf
@@ -70,7 +70,7 @@ from gaitdyn.moments.options import MODELS, MomentsOptions
 from gaitdyn.moments.planar import MODEL_KINDS, model_segment_angles, scale_to_landmarks
 from gaitdyn.moments.result import Cycle, MomentsResult
 from gaitdyn.moments.sanity import check_result_columns
-from gaitdyn.moments.stances import force_contacts, mask_off_plate
+from gaitdyn.moments.stances import force_contacts, kinetic_end, mask_off_plate
 from gaitdyn.processing import filters
 
 __all__ = ["MODELS", "MomentsResult", "compute_moments", "compute_moments_opensim", "foot_contact"]
@@ -140,14 +140,14 @@ def _mid_hip(lm: dict) -> np.ndarray:
     return 0.5 * (lm[Side.RIGHT]["hip"] + lm[Side.LEFT]["hip"])
 
 
-def _cycles(events, loads, time, sides, notes: list, cutoff) -> tuple[Cycle, ...]:
+def _cycles(events, loads, time, sides, notes: list, unmeasured: dict) -> tuple[Cycle, ...]:
     """Every side's cycles; one more than 10 % off the median stride is flagged, with a note.
 
-    A cycle on a plate whose next strike is off the plates has its kinetics end the filter's
-    response before that strike (:attr:`Cycle.kinetic_end`), with a note.
+    A cycle on a plate whose next strike is off the plates has its kinetics end where that
+    stance's NaN span (``unmeasured``: :func:`~gaitdyn.moments.stances.mask_off_plate`) begins, the
+    filter's response before the strike (:attr:`Cycle.kinetic_end`), with a note.
     """
     out = []
-    lead = response_time(cutoff)
     for side in sides:
         try:
             cyc = gait_cycles(events, side.value)
@@ -155,18 +155,14 @@ def _cycles(events, loads, time, sides, notes: list, cutoff) -> tuple[Cycle, ...
             continue
         offs = np.sort([e.time for e in events if e.label == "Foot Off" and e.context == side])
         covered = plate_cover(loads[side], time)
-        starts = np.array(sorted(time[a] for _, a, _, ok in loads[side].contacts if ok))
         for t0, t1 in cyc:
             i = np.searchsorted(offs, t0, side="right")  # the first foot off after the strike, if before the next
             off = float(offs[i]) if i < len(offs) and offs[i] < t1 else None
             on = covered(t0, off)
-            end = None
-            # the next strike is on a plate when a clean contact starts by then (30 ms), its filtered load
-            # up to the filter's response earlier
-            if on and lead > 0 and not np.any((starts >= t1 - lead - 0.03) & (starts <= t1 + 0.03)):
-                end = float(t1) - lead
+            end = kinetic_end(unmeasured[side], t0, t1) if on else None
+            if end is not None:
                 notes.append(f"{side.value} cycle {t0:.2f}-{t1:.2f} s: its next strike is off the plates, its "
-                             f"kinetics end {1000 * lead:.0f} ms before it ({end:.2f} s; the filter's response)")
+                             f"kinetics end {1000 * (t1 - end):.0f} ms before it ({end:.2f} s; the filter's response)")
             out.append(Cycle(side, float(t0), float(t1), off, on, kinetic_end=end))
     flags = stride_outliers([(c.start, c.end) for c in out])
     if out:
@@ -421,8 +417,8 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
                **_ground_columns(loads, sides)}
     check_result_columns(trial.time, columns, "the force plates' calibration (FORCE_PLATFORM:CAL_MATRIX, "
                          "ANALOG:SCALE, OFFSET, GEN_SCALE) and the markers")
-    columns = mask_off_plate(columns, inverse, trial.time, events, loads, sides, options.cutoff, notes)
-    cycles = _cycles(events, loads, trial.time, sides, notes, options.cutoff)
+    columns, unmeasured = mask_off_plate(columns, inverse, trial.time, events, loads, sides, options.cutoff, notes)
+    cycles = _cycles(events, loads, trial.time, sides, notes, unmeasured)
     for s in sides:
         mine = [c for c in cycles if c.side is s]
         on = [f"{c.start:.2f}-{c.end:.2f} s" for c in mine if c.on_plate and c.stride_ok]
@@ -486,7 +482,8 @@ def compute_moments_opensim(ik, grf, urdf, *, mass: float, cutoff: float | None 
     known = force_contacts(loads, ik_t.time)
     events = sorted(known + _model_events(pm, state.q, ik_t.time, known, tuple(loads), urdf), key=lambda e: e.time)
     filtered_at = cutoff if cutoff is not None else opensim_inputs.lowpass_of(ik_t, ik)
-    columns = mask_off_plate(columns, {"body7": result}, ik_t.time, events, loads, tuple(loads), filtered_at, notes)
+    columns, _ = mask_off_plate(columns, {"body7": result}, ik_t.time, events, loads, tuple(loads), filtered_at,
+                                notes)
     return MomentsResult(ik_t.time, columns, {"body7": (text, pm)}, {"body7": state}, {"body7": result}, loads,
                          {}, events, (), mass, float("nan"), "argument", None, tuple(loads),
                          {s: loads[s].cop for s in loads}, notes)

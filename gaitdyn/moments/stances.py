@@ -140,13 +140,15 @@ def force_contacts(loads: dict, time) -> list[Event]:
     return sorted(events, key=lambda e: e.time)
 
 
-def mask_off_plate(columns: dict, inverse: dict, time, events, loads, sides, cutoff, notes: list) -> dict:
+def mask_off_plate(columns: dict, inverse: dict, time, events, loads, sides, cutoff,
+                   notes: list) -> tuple[dict, dict]:
     """``columns`` with the kinetics NaN over each stance off the plates and the trial's ends; a note for each.
 
     The spans are :func:`unmeasured_stances` of every side in ``loads`` and :func:`trial_ends`,
     both widened by the filter's :func:`~gaitdyn.mocap.plate_filter.response_time` at ``cutoff``
     (Hz, None: unfiltered); ``inverse`` is masked in place (:func:`mask_unmeasured`). Notes name
-    the spans of the ``sides`` reported.
+    the spans of the ``sides`` reported. Returns the masked columns and the unmeasured stances
+    (side -> spans, s), from which a cycle's kinetics end (:func:`kinetic_end`).
     """
     lead = response_time(cutoff)
     unmeasured = unmeasured_stances(events, loads, time, tuple(loads), lead)
@@ -159,7 +161,23 @@ def mask_off_plate(columns: dict, inverse: dict, time, events, loads, sides, cut
                          f"{spans} s (no plate measured its load)")
     if ends:
         notes.append(f"kinetics NaN over the trial's first and last {1000 * lead:.0f} ms (the filter's end effect)")
-    return columns
+    return columns, unmeasured
+
+
+def kinetic_end(spans: list[tuple[float, float]], start: float, end: float) -> float | None:
+    """When a cycle's kinetics end (s), if before its ``end``: where the unmeasured stance (``spans``, of
+    :func:`unmeasured_stances`) that its next strike begins, widened by the filter's response, starts.
+
+    None when that stance is on a plate, or when no filter widens it (the cycle ends at the strike).
+
+    Examples
+    --------
+    >>> kinetic_end([(0.0, 0.4), (1.9, 2.7)], 1.0, 2.0)
+    1.9
+    >>> kinetic_end([(0.0, 0.4)], 1.0, 2.0) is None
+    True
+    """
+    return min((a for a, b in spans if start < a < end <= b), default=None)
 
 
 def trial_ends(time, lead: float) -> list[tuple[float, float]]:
