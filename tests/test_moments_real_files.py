@@ -14,6 +14,7 @@ import pytest
 from conftest import shared_path
 
 from gaitdyn.conventions import GRAVITY
+from gaitdyn.errors import MissingMarkerError, NoGaitCycleError
 from gaitdyn.moments.pipeline import compute_moments
 
 C3D, OSIM = ("data", "c3d"), ("data", "opensim_rajagopal")
@@ -104,3 +105,18 @@ def test_no_moment_changes_faster_at_the_ends_of_stance_than_within_it(name):
             ends, within = max(step[:k].max(), step[-k:].max()), step[k:-k].max()
             assert ends <= within, (f"{name} {c.side.value} stance at {c.start:.2f} s, {joint}: {ends:.3f} N m/kg "
                                     f"per frame at its ends, {within:.3f} within")
+
+
+@pytest.mark.parametrize("name, options, error, message", [
+    # a Davis/BTS walking trial whose markers stop at the shank: its lowest shank marker ('r bar 2')
+    # is 26 cm from the knee marker and 21 cm from the heel, no malleolus is labelled
+    ("ezc3dTestFiles_BTS.c3d", {"max_gap": 4.0, "height": 1.7}, MissingMarkerError,
+     r"absent landmarks: Right ankle .*; Left ankle .*gaitdyn markers FILE"),
+    # four Type-1 plates that never read more than 8 N: nobody stepped on them
+    ("ezc3dTestFiles_FP_Type1.c3d", {"height": 1.7}, NoGaitCycleError, "no force plate is ever loaded"),
+])
+def test_the_two_walking_files_without_kinetics_are_refused_with_their_reason(name, options, error, message):
+    """Issue 15's ranges hold on every cycle with kinetics; these two files have none that gaitdyn can
+    know: it says why instead of guessing an ankle or inventing a load."""
+    with pytest.raises(error, match=message):
+        compute_moments(shared_path(*C3D, name), **options)

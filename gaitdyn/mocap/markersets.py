@@ -546,8 +546,10 @@ def landmarks(markers, ms=None, *, hip_method="harrington", **hip_options):
                 out[side][name] = val
     if missing:
         raise MissingMarkerError(
-            f"marker set {ms.name!r}: absent landmarks: {'; '.join(missing)}. Check the labels "
-            "or give a user map (load_markerset)"
+            f"marker set {ms.name!r}: absent landmarks: {'; '.join(missing)}: no label of the trial is one "
+            "of these. If the trial has these landmarks under other labels, give a marker map (`gaitdyn "
+            "markers FILE -o map.json` writes one to fill in; --markers map.json); a trial without them has "
+            "no joint centre there, which gaitdyn does not guess"
         )
     out["trunk"] = _resolve(ms.trunk, markers) if ms.trunk else None
     return out
