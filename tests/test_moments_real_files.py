@@ -4,7 +4,8 @@ On every gait cycle with kinetics (its stance on one clean plate contact): ankle
 1.0-2.0 N m/kg, both vertical ground-reaction peaks 0.95-1.4 body weights, stance 55-67 % of the
 cycle (normal adult walking: Winter 2009, ch. 5). Options are only those issue 15 allows: --static,
 --mass, --height, and --max-gap where the file's own gaps call for it (edge runs of subjects walking
-into and out of view, which the default refuses).
+into and out of view, which the default refuses). The two walking files with no kinetics gaitdyn can
+know (the BTS trial has no ankle landmark, the Type-1 plates are never loaded) are refused, with why.
 """
 
 import functools
