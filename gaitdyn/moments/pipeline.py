@@ -159,7 +159,7 @@ def _cycles(events, loads, time, sides, notes: list, unmeasured: dict) -> tuple[
             i = np.searchsorted(offs, t0, side="right")  # the first foot off after the strike, if before the next
             off = float(offs[i]) if i < len(offs) and offs[i] < t1 else None
             on = covered(t0, off)
-            end = kinetic_end(unmeasured[side], t0, t1) if on else None
+            end = kinetic_end(unmeasured.get(side, []), t0, t1) if on else None
             if end is not None:
                 notes.append(f"{side.value} cycle {t0:.2f}-{t1:.2f} s: its next strike is off the plates, its "
                              f"kinetics end {1000 * (t1 - end):.0f} ms before it ({end:.2f} s; the filter's response)")
