@@ -14,6 +14,9 @@ Usage: ``python pipelines/bench_moments.py [--minutes 5]``
 3. The whole job (:func:`gaitdyn.moments.pipeline.compute_moments` and ``save``) on every walking
    file with the options the real-file tests use (:data:`OPTIONS`): seconds per trial-minute over
    all of them, and where the time goes (cProfile, gaitdyn's own functions).
+4. The plots ``gaitdyn moments`` draws (:func:`gaitdyn.viz.moments_plots.plot_result`: angles,
+   moments, ground reactions) of each of those results: seconds per result, matplotlib's import
+   left out (timed on its own).
 """
 
 import argparse
@@ -111,9 +114,10 @@ def main() -> None:
               f"{r['mb'] / r['minutes']:.1f} MB per trial-minute")
         prof = cProfile.Profile()
         minutes = seconds = 0.0
+        results = {}
         for name in WALKS:
             if name == "ezc3dTestFiles_BTS.c3d":
-                continue  # no gait cycle with kinetics: not a walking trial to time
+                continue  # no ankle landmark: refused (tests/test_moments_real_files.py), nothing to time
             t0 = time.perf_counter()
             prof.enable()
             result = compute_moments(C3D / name, **OPTIONS.get(name, {}))
@@ -121,11 +125,21 @@ def main() -> None:
             prof.disable()
             seconds += time.perf_counter() - t0
             minutes += (result.time[-1] - result.time[0]) / 60
+            results[name] = result
         print(f"whole job (read, compute, save) over {len(WALKS) - 1} walking files, {minutes:.2f} min: "
               f"{seconds / minutes:.2f} s per trial-minute")
         s = io.StringIO()
         pstats.Stats(prof, stream=s).sort_stats("cumulative").print_stats(r"gaitdyn/", 12)
         print("\n".join(line for line in s.getvalue().splitlines() if "gaitdyn" in line or "cumtime" in line))
+        t0 = time.perf_counter()
+        from gaitdyn.viz.moments_plots import plot_result
+
+        imported = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        for name, result in results.items():
+            plot_result(result, Path(tmp) / name)
+        print(f"plots (angles, moments, GRF) of those {len(results)} results: "
+              f"{(time.perf_counter() - t0) / len(results):.2f} s per result (matplotlib's import {imported:.2f} s)")
 
 
 if __name__ == "__main__":
