@@ -6,11 +6,14 @@ processed in one call, never sample by sample.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy import interpolate, ndimage, signal
 
 from gaitdyn.errors import InputShapeError
 from gaitdyn.processing.derivatives import central_difference, spline_derivative
+from gaitdyn.processing.runs import runs
 
 __all__ = ["butter", "butter_gain", "derivative", "resample", "resample_to_points"]
 
@@ -42,6 +45,13 @@ def butter_gain(freq, /, rate, *, cutoff=6.0, order=2, correct=True):
     fc = _corrected_cutoff(cutoff, rate, order, 2) if correct else cutoff
     ratio = np.tan(np.pi * np.asarray(freq, float) / rate) / np.tan(np.pi * fc / rate)
     return 1.0 / (1.0 + ratio ** (2 * order))
+
+
+@functools.lru_cache(maxsize=64)
+def _design(order: int, cutoff: float, rate: float) -> np.ndarray:
+    """The low-pass Butterworth's second-order sections, designed once per order, cutoff and rate,
+    not at every call (a trial filters with the same few designs dozens of times); callers copy them."""
+    return signal.butter(order, cutoff, btype="low", fs=rate, output="sos")
 
 
 def butter(x, /, rate, *, cutoff=6.0, order=2, correct=True, nan_policy="raise"):
@@ -87,7 +97,7 @@ def butter(x, /, rate, *, cutoff=6.0, order=2, correct=True, nan_policy="raise")
     fc = _corrected_cutoff(cutoff, rate, order, 2) if correct else cutoff
     if fc >= rate / 2:
         raise InputShapeError(f"corrected cutoff {fc:.3g} Hz reaches Nyquist; lower the cutoff")
-    sos = signal.butter(order, fc, btype="low", fs=rate, output="sos")
+    sos = _design(int(order), float(fc), float(rate)).copy()  # scipy's filter wants a writable array
     padlen = 3 * (2 * len(sos) + 1)
     finite = np.isfinite(x2)
     if finite.all():
@@ -104,12 +114,9 @@ def butter(x, /, rate, *, cutoff=6.0, order=2, correct=True, nan_policy="raise")
     if good.any():
         out[:, good] = signal.sosfiltfilt(sos, x2[:, good], axis=0)
     for j in np.flatnonzero(~good):  # loop over columns and runs, not samples
-        f = np.concatenate([[False], finite[:, j], [False]])
-        starts = np.flatnonzero(~f[:-1] & f[1:])
-        stops = np.flatnonzero(f[:-1] & ~f[1:])
-        for a, b in zip(starts, stops, strict=True):
-            seg = x2[a:b, j]
-            out[a:b, j] = signal.sosfiltfilt(sos, seg, padlen=min(padlen, len(seg) - 1))
+        for a, last in runs(finite[:, j]):
+            seg = x2[a:last + 1, j]
+            out[a:last + 1, j] = signal.sosfiltfilt(sos, seg, padlen=min(padlen, len(seg) - 1))
     return out.reshape(shape)
 
 
