@@ -166,3 +166,37 @@ def test_trial_means_leave_out_nulls_per_percent_and_keep_trials_apart():
     assert got.keys() == expected.keys()
     for key, value in expected.items():
         assert (got[key] is None) if value is None else got[key] == pytest.approx(value, rel=1e-12), key
+
+
+def test_group_curves_order_panels_conditions_and_trials():
+    """Panels by variable, right before left; per condition one row per trial in sorted order, each the
+    trial's mean curve (checked against the means table row by row)."""
+    import pyarrow as pa
+
+    from gaitdyn.batch import tables
+
+    rng = np.random.default_rng(5)
+    parts = []
+    for trial, condition in (("t2", "slow"), ("t1", "fast"), ("t3", "slow"), ("t0", "slow")):
+        n = 2  # cycles
+        rows = [(s, v) for s in ("l", "r") for v in ("knee_extension_moment_Nm_per_kg", "ankle_dorsiflexion_deg",
+                                                     "hip_extension_moment_Nm_per_kg")]
+        value = rng.normal(size=(len(rows) * n, 101))
+        parts.append((trial, "subject", condition, pa.table({
+            "side": pa.array([s for s, _ in rows for _ in range(n * 101)]).dictionary_encode(),
+            "cycle": pa.array(np.tile(np.repeat([1, 2], 101), len(rows)), pa.int32()),
+            "percent": np.tile(tables.PERCENT, len(rows) * n),
+            "variable": pa.array([v for _, v in rows for _ in range(n * 101)]).dictionary_encode(),
+            "value": value.ravel()})))
+    means = tables.trial_means(tables.long_table(parts))
+    curves = tables.group_curves(means, "_moment_Nm_per_kg")
+    assert list(curves) == ["hip extension (right)", "hip extension (left)", "knee extension (right)",
+                            "knee extension (left)"]
+    by = {(r["trial"], r["side"], r["variable"], r["percent"]): r["value"] for r in means.to_pylist()}
+    for panel, side in (("hip extension (right)", "r"), ("knee extension (left)", "l")):
+        variable = panel.split(" (")[0].replace(" ", "_") + "_moment_Nm_per_kg"
+        assert list(curves[panel]) == ["fast", "slow"]
+        for condition, trials in (("fast", ["t1"]), ("slow", ["t0", "t2", "t3"])):
+            expected = [[by[(t, side, variable, p)] for p in range(101)] for t in trials]
+            np.testing.assert_array_equal(curves[panel][condition], expected)
+    assert tables.group_curves(means, "_nothing") == {}

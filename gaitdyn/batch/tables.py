@@ -117,71 +117,89 @@ def trial_means(long):
 
     The long table comes in blocks of 101 rows (one cycle of one variable, percent 0-100:
     :func:`trial_table`); the blocks of each (trial, side, variable) are averaged per percent,
-    nulls (no kinetics) left out, null where every cycle is null.
+    nulls (no kinetics) left out, null where every cycle is null. The result is in the same
+    blocks, one per (trial, side, variable), its label columns dictionary-encoded.
     """
     import pyarrow as pa
 
     n_pct = len(PERCENT)
-    if long.num_rows % n_pct or not np.array_equal(long["percent"].to_numpy()[:n_pct], PERCENT):
-        raise ValueError("the long table is not in blocks of one cycle (percent 0-100)")
+    _check_blocks(long)
     keys = ["trial", "condition", "side", "variable"]
     columns = {k: long[k].unify_dictionaries().combine_chunks() for k in keys}
-    block = np.stack([columns[k].indices.to_numpy()[::n_pct] for k in keys], axis=1)  # (blocks, 4)
-    groups, which = np.unique(block, axis=0, return_inverse=True)
+    codes = {k: columns[k].indices.to_numpy()[::n_pct].astype(np.int64) for k in keys}  # per block
+    key = np.zeros_like(codes["trial"])
+    for k in keys:
+        key = key * len(columns[k].dictionary) + codes[k]
+    _, first, which = np.unique(key, return_index=True, return_inverse=True)
     values = long["value"].to_numpy(zero_copy_only=False).reshape(-1, n_pct)  # nulls: NaN
     known = np.isfinite(values)
     cell = (which.reshape(-1, 1) * n_pct + np.arange(n_pct)).ravel()  # (group, percent) of each value
-    size = len(groups) * n_pct
+    size = len(first) * n_pct
     sums = np.bincount(cell, np.where(known, values, 0.0).ravel(), size)
     counts = np.bincount(cell, known.ravel(), size)
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = sums / counts
-    out = {k: pa.DictionaryArray.from_arrays(np.repeat(groups[:, i], n_pct).astype(np.int32),
-                                             columns[k].dictionary).cast(pa.string())
-           for i, k in enumerate(keys)}
-    out["percent"] = np.tile(PERCENT, len(groups))
+    out = {k: pa.DictionaryArray.from_arrays(np.repeat(codes[k][first], n_pct).astype(np.int32), columns[k].dictionary)
+           for k in keys}
+    out["percent"] = np.tile(PERCENT, len(first))
     out["value"] = pa.array(mean, mask=counts == 0)
     return pa.table(out).select(["trial", "condition", "side", "variable", "percent", "value"])
 
 
+def _check_blocks(table) -> None:
+    """Refuse a table that is not in blocks of 101 rows, percent 0-100 each (:func:`trial_table`)."""
+    n_pct = len(PERCENT)
+    pct = table["percent"].to_numpy()
+    if len(pct) % n_pct or not (pct.reshape(-1, n_pct) == PERCENT).all():
+        raise ValueError("the table is not in blocks of one cycle (percent 0-100)")
+
+
 def group_table(means):
     """Per condition, side, variable and percent: mean, SD (ddof 1) and count over the trials' mean curves."""
+    import pyarrow as pa
     import pyarrow.compute as pc
 
     keys = ["condition", "side", "variable", "percent"]
     g = means.group_by(keys, use_threads=False).aggregate(
         [("value", "mean"), ("value", "stddev", pc.VarianceOptions(ddof=1)), ("value", "count")])
     g = g.rename_columns([*keys, "mean", "sd", "n_trials"]).select([*keys, "mean", "sd", "n_trials"])
+    g = pa.table({k: g[k].cast(pa.string()) if pa.types.is_dictionary(g[k].type) else g[k] for k in g.column_names})
     return g.sort_by([(k, "ascending") for k in keys])
 
 
 def group_curves(means, suffix: str) -> dict[str, dict[str, np.ndarray]]:
     """``{"<variable> (<side>)": {condition: (n_trials, 101)}}`` of the variables ending in ``suffix``.
 
-    Panels come by variable, then right before left; conditions and trials in sorted order.
+    ``means``: :func:`trial_means`. Panels come by variable, then right before left; conditions
+    and trials in sorted order.
     """
+    import pyarrow as pa
     import pyarrow.compute as pc
 
     from gaitdyn.conventions import Side
 
-    out: dict[str, dict[str, np.ndarray]] = {}
-    means = means.filter(pc.ends_with(means["variable"], suffix))
-    if not means.num_rows:
-        return out
-    means = means.sort_by([("variable", "ascending"), ("side", "descending"), ("condition", "ascending"),
-                           ("trial", "ascending"), ("percent", "ascending")]).combine_chunks()
-    codes, labels = {}, {}
+    n_pct = len(PERCENT)
+    _check_blocks(means)
+    codes, labels, rank = {}, {}, {}
     for k in ("variable", "side", "condition", "trial"):
-        encoded = pc.dictionary_encode(means[k].chunk(0))
-        codes[k], labels[k] = encoded.indices.to_numpy(), encoded.dictionary.to_pylist()
-    values = means["value"].to_numpy()
-    key = np.stack([codes["variable"], codes["side"], codes["condition"]])
+        col = means[k].combine_chunks()
+        col = col if pa.types.is_dictionary(col.type) else pc.dictionary_encode(col)
+        codes[k], labels[k] = col.indices.to_numpy()[::n_pct], col.dictionary.to_pylist()
+        rank[k] = np.argsort(np.argsort(labels[k], kind="stable"))  # label code -> its place in sorted order
+    values = means["value"].to_numpy(zero_copy_only=False).reshape(-1, n_pct)
+    wanted = np.array([v.endswith(suffix) for v in labels["variable"]], bool)
+    blocks = np.flatnonzero(wanted[codes["variable"]])
+    out: dict[str, dict[str, np.ndarray]] = {}
+    if not len(blocks):
+        return out
+    r = {k: rank[k][codes[k][blocks]] for k in codes}
+    blocks = blocks[np.lexsort((r["trial"], r["condition"], -r["side"], r["variable"]))]
+    key = np.stack([codes[k][blocks] for k in ("variable", "side", "condition")])
     starts = np.flatnonzero(np.r_[True, np.any(key[:, 1:] != key[:, :-1], axis=0)])
-    for s, e in zip(starts, np.r_[starts[1:], len(values)], strict=True):
-        variable, side, condition = (labels[k][codes[k][s]] for k in ("variable", "side", "condition"))
-        n_trials = 1 + np.count_nonzero(np.diff(codes["trial"][s:e]))  # each trial's rows are contiguous
+    for a, b in zip(starts, np.r_[starts[1:], len(blocks)], strict=True):
+        variable, side, condition = (labels[k][codes[k][blocks[a]]] for k in ("variable", "side", "condition"))
         panel = f"{variable.removesuffix(suffix).replace('_', ' ')} ({Side.parse(side).value.lower()})"
-        out.setdefault(panel, {})[condition] = values[s:e].reshape(n_trials, -1)
+        out.setdefault(panel, {})[condition] = values[blocks[a:b]]
     return out
 
 
