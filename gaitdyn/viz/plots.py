@@ -48,9 +48,11 @@ import math
 import os
 from collections.abc import Mapping
 
+import matplotlib as mpl
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.font_manager import FontProperties
 
 from gaitdyn.conventions import side_of
 from gaitdyn.errors import FileFormatError, InputShapeError
@@ -65,16 +67,19 @@ GRF_COMPONENTS = ("anterior-posterior (X)", "vertical (Y)", "medio-lateral (Z)")
 _OTHER = ("#2a9d4b", "#8e44ad", "#e08e0b")
 
 
-#: Inches around and between the panels (:func:`_place`): tick labels and axis labels fit in them.
-_MARGIN = {"left": 0.75, "bottom": 0.55, "top": 0.3, "title": 0.3, "note": 0.17, "wspace": 0.8, "hspace": 0.8,
-           "right": 0.3, "legend_pad": 0.12}
+#: Inches around and between the panels (:func:`_place`), which the x tick labels, x labels and titles
+#: fit in; left of each panel its y tick labels and y label get what they measure (:func:`_y_labels_width`),
+#: and ``gap`` more between panels (the neighbour's last x tick label).
+_MARGIN = {"bottom": 0.55, "top": 0.3, "title": 0.3, "note": 0.17, "gap": 0.2, "hspace": 0.8,
+           "right": 0.3, "legend_pad": 0.12, "edge": 0.08}
 
 
 def _figure(n_panels: int, *, ncols: int | None = None, panel_size=(4.2, 3.0)):
     """A figure of ``n_panels`` axes, ``ncols`` per row, each ``panel_size`` inches with its labels.
 
-    The panels are placed in fixed inch margins (:func:`_place`) rather than by matplotlib's
-    constrained layout, whose extra layout pass cost 40 % of each PNG's drawing time.
+    The panels are placed in inch margins (:func:`_place`: fixed for the titles and x labels, measured
+    from their own texts for the y labels and the legend) rather than by matplotlib's constrained
+    layout, whose extra layout pass over every artist cost 40 % of each PNG's drawing time.
     """
     ncols = ncols or min(3, n_panels)
     nrows = math.ceil(n_panels / ncols)
@@ -103,20 +108,38 @@ def _finish(fig: Figure, axes, title: str | None, path, note: str | None = None)
     return fig
 
 
+def _y_labels_width(ax, renderer) -> float:
+    """Inches the y tick labels and the y label of ``ax`` take left of it, measured from their texts
+    alone (the ticks the axis will draw, formatted as it will; no draw of the panel)."""
+    lo, hi = sorted(ax.get_ylim())
+    ticks = [t for t in ax.yaxis.get_major_locator()() if lo <= t <= hi]
+    size = FontProperties(size=mpl.rcParams["ytick.labelsize"])
+    widths = [renderer.get_text_width_height_descent(t, size, ismath=False)[0]
+              for t in ax.yaxis.get_major_formatter().format_ticks(ticks)]
+    pads = mpl.rcParams["ytick.major.size"] + mpl.rcParams["ytick.major.pad"] + mpl.rcParams["axes.labelpad"]
+    label = ax.yaxis.label
+    label_h = renderer.points_to_pixels(label.get_fontsize()) * 1.25 if label.get_text() else 0.0
+    return (max(widths, default=0.0) + renderer.points_to_pixels(pads) + label_h) / ax.figure.dpi
+
+
 def _place(fig: Figure, legend, title, note) -> None:
     """The panels within the :data:`_MARGIN` inches of the figure, the legend right of them and top-aligned,
     the ``title`` above and the ``note`` below them (matplotlib Text, or None)."""
     width, height = fig.get_size_inches()
+    renderer = fig.canvas.get_renderer()
     right = _MARGIN["right"]  # the last tick label's half
     if legend is not None:  # its width, from its few texts alone (no draw of the panels)
-        right = legend.get_window_extent(fig.canvas.get_renderer()).width / fig.dpi + 2 * _MARGIN["legend_pad"]
+        right = legend.get_window_extent(renderer).width / fig.dpi + 2 * _MARGIN["legend_pad"]
     top = _MARGIN["top"] + (_MARGIN["title"] if title is not None else 0.0)
     bottom = _MARGIN["bottom"] + (_MARGIN["note"] if note is not None else 0.0)
     nrows, ncols = fig.axes[0].get_subplotspec().get_gridspec().get_geometry()
-    panel_w = (width - _MARGIN["left"] - right - (ncols - 1) * _MARGIN["wspace"]) / ncols
+    needs = [(ax.get_subplotspec().colspan.start, _y_labels_width(ax, renderer)) for ax in fig.axes]
+    left = _MARGIN["edge"] + max(w for col, w in needs if col == 0)
+    wspace = _MARGIN["gap"] + max((w for col, w in needs if col > 0), default=0.0)
+    panel_w = (width - left - right - (ncols - 1) * wspace) / ncols
     panel_h = (height - top - bottom - (nrows - 1) * _MARGIN["hspace"]) / nrows
-    fig.subplots_adjust(left=_MARGIN["left"] / width, right=1 - right / width, bottom=bottom / height,
-                        top=1 - top / height, wspace=_MARGIN["wspace"] / panel_w, hspace=_MARGIN["hspace"] / panel_h)
+    fig.subplots_adjust(left=left / width, right=1 - right / width, bottom=bottom / height,
+                        top=1 - top / height, wspace=wspace / panel_w, hspace=_MARGIN["hspace"] / panel_h)
     if legend is not None:
         legend.set_bbox_to_anchor((1 - (right - _MARGIN["legend_pad"]) / width, 1 - top / height),
                                   transform=fig.transFigure)
