@@ -198,3 +198,17 @@ def test_shipped_angle_bands_agree_with_winters_stride():
         out[joint] = (np.corrcoef(winter, mean)[0, 1], np.mean(winter - mean), np.abs(winter - mean) <= 2 * sd)
     assert out["knee"][0] >= 0.9 and out["knee"][2].all()
     assert out["hip"][0] >= 0.9 and -15.0 <= out["hip"][1] <= -5.0
+
+
+def test_panels_with_wide_tick_labels_do_not_overlap_their_neighbours():
+    """The room left of each panel is measured from its y tick labels and y label: drawn, no panel's
+    labels reach into the panel on its left, and the first stays inside the figure."""
+    rng = np.random.default_rng(0)
+    cycles = {f"force {i}": {"r": 1000 * rng.normal(size=(3, 101))} for i in range(5)}
+    fig = plot_cycles(cycles, units="N")
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    boxes = [ax.get_tightbbox(renderer) for ax in fig.axes]
+    assert boxes[0].x0 >= 0 and boxes[3].x0 >= 0
+    for left, right in ((0, 1), (1, 2), (3, 4)):  # neighbours in a row (3 columns)
+        assert boxes[left].x1 <= boxes[right].x0, (left, right)
