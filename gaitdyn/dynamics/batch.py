@@ -1,4 +1,4 @@
-"""Thin batched wrappers over Pinocchio: ABA, CRBA, nonlinear effects, energies, whole-body CoM.
+"""Thin batched wrappers over Pinocchio: ABA, CRBA, nonlinear effects, energies, whole-body CoM, frame positions.
 
 Each takes arrays with time on the first axis (q: N x nq, v and a: N x nv) and loops once over
 frames with one Pinocchio call per frame into a preallocated array. They work on any Pinocchio
@@ -186,3 +186,36 @@ def center_of_mass(model: pin.Model, q, v=None, a=None) -> CenterOfMass:
             com(model, data, q[i], False)
         pos[i] = data.com[0]
     return CenterOfMass(pos, vel, acc)
+
+
+def frame_positions(model: pin.Model, q, *frames: str) -> np.ndarray:
+    """World positions of the model's ``frames`` per configuration (one forward-kinematics pass each).
+
+    Parameters
+    ----------
+    model : pinocchio.Model
+    q : array_like, shape (N, nq)
+    *frames : str
+        Frame names.
+
+    Returns
+    -------
+    ndarray, shape (N, len(frames), 3)
+        m.
+
+    Examples
+    --------
+    >>> from gaitdyn.anthropometry import segment_parameters
+    >>> from gaitdyn.models import leg3, load
+    >>> model = load(leg3(segment_parameters(1.8, 75.0))).model
+    >>> frame_positions(model, [[0, 1, 1, 0, 0, 0]], "universe").tolist()
+    [[[0.0, 0.0, 0.0]]]
+    """
+    q = as_frames("q", q, model.nq)
+    fids = [model.getFrameId(f) for f in frames]
+
+    def placements(model, data, qi):
+        pin.forwardKinematics(model, data, qi)
+        return [pin.updateFramePlacement(model, data, fid).translation for fid in fids]
+
+    return _per_frame(model, placements, (len(fids), 3), q)

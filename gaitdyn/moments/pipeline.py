@@ -39,7 +39,6 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 
 from gaitdyn.anthropometry import MASS_RANGE, check_subject, segment_parameters
 from gaitdyn.conventions import (
@@ -52,7 +51,14 @@ from gaitdyn.conventions import (
     parse_column,
     parse_joint,
 )
-from gaitdyn.dynamics import ContactLoad, InverseDynamics, clinical_moments, planar_state, q_to_segments
+from gaitdyn.dynamics import (
+    ContactLoad,
+    InverseDynamics,
+    clinical_moments,
+    frame_positions,
+    planar_state,
+    q_to_segments,
+)
 from gaitdyn.errors import FileFormatError, ModelError, NoGaitCycleError, SettingsError, SubjectParameterError
 from gaitdyn.mocap import gaps, markersets
 from gaitdyn.mocap.calibration import standing_mass, with_static
@@ -176,19 +182,6 @@ def _cycles(events, loads, time, sides, notes: list, unmeasured: dict) -> tuple[
     return tuple(out)
 
 
-def _frame_positions(model, q, *frames) -> np.ndarray:
-    """World positions (N, len(frames), 3), m, of the model's ``frames`` at each configuration of ``q``
-    (one forward-kinematics pass per configuration for all of them)."""
-    data = model.createData()
-    fids = [model.getFrameId(f) for f in frames]
-    out = np.empty((len(q), len(fids), 3))
-    for i, qi in enumerate(q):
-        pin.forwardKinematics(model, data, qi)
-        for j, fid in enumerate(fids):
-            out[i, j] = pin.updateFramePlacement(model, data, fid).translation
-    return out
-
-
 def foot_contact(model, q, lm_side, foot: FootLoads, k: str) -> ContactLoad:
     """The foot's ground load as a :class:`ContactLoad` on ``foot_<k>`` of ``model``.
 
@@ -197,7 +190,7 @@ def foot_contact(model, q, lm_side, foot: FootLoads, k: str) -> ContactLoad:
     the ankle is the measured one.
     """
     shift = np.zeros((len(q), 3))
-    shift[:, :2] = _frame_positions(model, q, f"ajc_{k}")[:, 0, :2] - lm_side["ankle"][:, :2]
+    shift[:, :2] = frame_positions(model, q, f"ajc_{k}")[:, 0, :2] - lm_side["ankle"][:, :2]
     cop = foot.cop + shift
     cop[:, 2] = 0.0
     return ContactLoad(f"foot_{k}", force=foot.force, cop=cop, moment=foot.free_moment)
@@ -500,7 +493,7 @@ def _model_events(pm, q, time, known, sides, urdf) -> list[Event]:
     pelvis = np.zeros((len(q), 3))
     pelvis[:, :2] = q[:, :2]
     out = []
-    feet = _frame_positions(pm, q, *(f"{p}_{s.code}" for s in sides for p in ("heel", "toe")))
+    feet = frame_positions(pm, q, *(f"{p}_{s.code}" for s in sides for p in ("heel", "toe")))
     for k, side in enumerate(sides):
         heel, toe = feet[:, 2 * k], feet[:, 2 * k + 1]
         out += unmatched(zeni_events(time, heel, toe, pelvis, side=side.value), known, window=0.15)
