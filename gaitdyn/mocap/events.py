@@ -13,6 +13,10 @@ __all__ = ["plate_events", "zeni_events", "unmatched", "gait_cycles", "stride_ou
 
 #: A cycle whose duration is off the trial's median stride by more than this fraction is flagged.
 STRIDE_TOLERANCE = 0.10
+#: N: a vertical ground reaction above this is a foot contact (:func:`plate_events`' default).
+CONTACT_N = 20.0
+#: s: a loaded interval shorter than this is noise, not a contact (:func:`plate_events`' default).
+MIN_CONTACT_S = 0.1
 
 
 def _crossings(t, f, threshold):
@@ -28,7 +32,7 @@ def _crossings(t, f, threshold):
     return interp(up), interp(down)
 
 
-def plate_events(trial, *, threshold=20.0, feet=None, min_contact=0.1):
+def plate_events(trial, *, threshold=CONTACT_N, feet=None, min_contact=MIN_CONTACT_S):
     """Foot strikes and foot offs where a plate's vertical force crosses ``threshold`` (N).
 
     The crossings are timed on the plate's raw force at its own rate where the reader kept it

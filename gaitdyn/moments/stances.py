@@ -30,6 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from gaitdyn.conventions import parse_column, parse_joint
+from gaitdyn.mocap.events import CONTACT_N, MIN_CONTACT_S
 from gaitdyn.mocap.plate_filter import response_time
 from gaitdyn.mocap.trial import Event
 from gaitdyn.moments.contacts import plate_cover
@@ -37,12 +38,6 @@ from gaitdyn.processing.runs import runs
 
 __all__ = ["force_contacts", "is_kinetic", "mask_off_plate", "mask_unmeasured", "stance_spans", "trial_ends",
            "unmeasured_stances"]
-
-#: N: a foot's own ground reaction above this is a contact (the threshold of
-#: :func:`gaitdyn.mocap.events.plate_events`).
-CONTACT_N = 20.0
-#: s: a shorter loaded interval is noise, not a contact (as in ``plate_events``).
-MIN_CONTACT_S = 0.1
 
 
 def is_kinetic(name: str) -> bool:
@@ -101,10 +96,11 @@ def unmeasured_stances(events, loads, time, sides, lead: float) -> dict:
 def force_contacts(loads: dict, time) -> list[Event]:
     """Contacts and gait events from ground reactions given per foot (an OpenSim force file), not per plate.
 
-    Each foot's intervals with a vertical force above :data:`CONTACT_N` and at least
-    :data:`MIN_CONTACT_S` long become its :attr:`~gaitdyn.moments.contacts.FootLoads.contacts`
-    (clean unless the trial's first or last frame cuts them; set in place), and their first and
-    last frames its ``Foot Strike`` and ``Foot Off`` events (none where the trial cuts them).
+    Each foot's intervals with a vertical force above :data:`~gaitdyn.mocap.events.CONTACT_N` and at
+    least :data:`~gaitdyn.mocap.events.MIN_CONTACT_S` long (as :func:`~gaitdyn.mocap.events.plate_events`)
+    become its :attr:`~gaitdyn.moments.contacts.FootLoads.contacts` (clean unless the trial's first
+    or last frame cuts them; set in place), and their first and last frames its ``Foot Strike`` and
+    ``Foot Off`` events (none where the trial cuts them).
 
     Parameters
     ----------
