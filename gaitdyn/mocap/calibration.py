@@ -199,6 +199,12 @@ class ClusterFit:
     residual: float
 
 
+def _distances(reference, observed, rotation, translation) -> np.ndarray:
+    """(N, k) distances (m) of the observed markers from their fitted positions (NaN where unseen)."""
+    fitted = np.einsum("nij,kj->nki", rotation, reference) + translation[:, None]
+    return np.linalg.norm(observed - fitted, axis=2)
+
+
 def cluster_fits(markers, calibrations, *, outlier: float = 0.01) -> list[ClusterFit]:
     """Each calibrated cluster fitted, frame by frame, to a (walking) trial's markers.
 
@@ -230,7 +236,7 @@ def cluster_fits(markers, calibrations, *, outlier: float = 0.01) -> list[Cluste
         obs = np.stack([np.asarray(markers[m], float) if m in markers else np.full((n, 3), np.nan)
                         for m in cal.cluster], axis=1)
         rot, t = rigid_fit(cal.reference, obs)
-        res = np.linalg.norm(obs - (np.einsum("nij,kj->nki", rot, cal.reference) + t[:, None]), axis=2)
+        res = _distances(cal.reference, obs, rot, t)
         if len(cal.cluster) > 3:  # a marker off the rigid fit by more than `outlier` (a swap, a ghost) is dropped
             worst = np.argmax(np.where(np.isfinite(res), res, -1.0), axis=1)
             bad = np.take_along_axis(res, worst[:, None], axis=1)[:, 0] > outlier
@@ -238,7 +244,7 @@ def cluster_fits(markers, calibrations, *, outlier: float = 0.01) -> list[Cluste
                 obs = obs.copy()
                 obs[np.flatnonzero(bad), worst[bad]] = np.nan
                 rot, t = rigid_fit(cal.reference, obs)
-                res = np.linalg.norm(obs - (np.einsum("nij,kj->nki", rot, cal.reference) + t[:, None]), axis=2)
+                res = _distances(cal.reference, obs, rot, t)
         k = np.isfinite(res).sum(axis=1)
         fitted = k >= 3
         ssr = np.nansum(res[fitted] ** 2, axis=1)
@@ -418,9 +424,11 @@ def with_static(trial, static, ms=None):
     shared = sorted({k.split("@")[0] for k in every if "@" in k})
     if shared:
         gaps = []
-        for lab in shared:
-            a, b = (every[k] for k in sorted(every) if k.startswith(f"{lab}@"))
-            gaps.append(f"{lab} {1000 * np.sqrt(np.nanmean(np.sum((a - b) ** 2, axis=1))):.0f} mm")
+        for lab in shared:  # the farthest apart of the clusters that carry it
+            versions = [every[k] for k in sorted(every) if k.startswith(f"{lab}@")]
+            rms = max(np.sqrt(np.nanmean(np.sum((a - b) ** 2, axis=1)))
+                      for i, a in enumerate(versions) for b in versions[i + 1:])
+            gaps.append(f"{lab} {1000 * rms:.0f} mm")
         note += (f"; a landmark two clusters carry is their mean weighted by 1/fit^2 (the two apart by "
                  f"{', '.join(gaps)} RMS)")
     return dataclasses.replace(trial, markers={**trial.markers, **rebuilt}), note
