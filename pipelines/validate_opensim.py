@@ -294,12 +294,18 @@ def knee_sign(model: Path) -> float:
     raise RuntimeError(f"{model} has no knee_angle_r coordinate")
 
 
+def opensim_moments(sto: Path, knee: float) -> tuple[list[str], np.ndarray]:
+    """An OpenSim inverse-dynamics .sto with its knee moments multiplied by ``knee`` (:func:`knee_sign`)."""
+    names, data = read_table(sto)
+    data[:, [i for i, n in enumerate(names) if n.startswith("knee_angle_")]] *= knee
+    return names, data
+
+
 def compare(gaitdyn_sto: Path, opensim_sto: Path, grf: Path, knee: float = 1.0) -> None:
     """Print r and RMS per joint over each stance (see the module docstring), on OpenSim's times;
     OpenSim's knee moments are multiplied by ``knee`` (:func:`knee_sign`) into gaitdyn's sign."""
     gn, g = read_table(gaitdyn_sto)
-    on, o = read_table(opensim_sto)
-    o[:, [i for i, n in enumerate(on) if n.startswith("knee_angle_")]] *= knee
+    on, o = opensim_moments(opensim_sto, knee)
     fn, f = read_table(grf)
     t = o[:, 0]
     if t[0] < g[0, 0] - 1e-6 or t[-1] > g[-1, 0] + 1e-6:
@@ -332,8 +338,7 @@ def plot_comparison(gaitdyn_sto: Path, runs: list[tuple[str, Path, float]], grf:
     fn, f = read_table(grf)
     fig, axes = plt.subplots(len(runs), 3, figsize=(13, 3.2 * len(runs)), squeeze=False, sharex=True)
     for row, (title, sto, knee) in zip(axes, runs, strict=True):
-        on, o = read_table(sto)
-        o[:, [i for i, n in enumerate(on) if n.startswith("knee_angle_")]] *= knee
+        on, o = opensim_moments(sto, knee)
         for ax, (joint, coord) in zip(row, JOINTS.items(), strict=True):
             for (s, pre), colour in zip(SIDES.items(), ("tab:red", "tab:blue"), strict=True):
                 name = f"{coord}_{s}_moment"
