@@ -1,0 +1,32 @@
+"""The import-linter contracts that ``make test`` checks do bite: on a copy of the package with one
+import against each, both are reported broken (a contract that matched no module would stay kept)."""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+LINT = Path(sys.executable).with_name("lint-imports")
+
+
+def _lint(tree: Path) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONPATH": str(tree)}  # the copy, not the installed package
+    return subprocess.run([str(LINT)], cwd=tree, env=env, capture_output=True, text=True, timeout=120)
+
+
+def test_each_contract_reports_an_import_that_breaks_it(tmp_path):
+    shutil.copytree(ROOT / "gaitdyn", tmp_path / "gaitdyn", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy(ROOT / "pyproject.toml", tmp_path)
+    clean = _lint(tmp_path)
+    assert clean.returncode == 0 and "2 kept, 0 broken" in clean.stdout, clean.stdout
+    with open(tmp_path / "gaitdyn" / "moments" / "stances.py", "a") as fh:  # a lower layer importing a higher one
+        fh.write("\n\ndef _probe():\n    import gaitdyn.batch  # noqa: F401\n")
+    with open(tmp_path / "gaitdyn" / "processing" / "runs.py", "a") as fh:  # computation drawing
+        fh.write("\nimport matplotlib  # noqa: F401,E402\n")
+    broken = _lint(tmp_path)
+    assert broken.returncode != 0
+    assert "Layers: each gaitdyn package imports only the packages listed below it BROKEN" in broken.stdout
+    assert "Computation never draws: nothing below viz imports matplotlib or gaitdyn.viz BROKEN" in broken.stdout
+    assert "gaitdyn.moments.stances -> gaitdyn.batch" in broken.stdout
