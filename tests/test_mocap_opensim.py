@@ -51,6 +51,7 @@ def test_trc_in_mm_is_converted(tmp_path):
 def test_sto_round_trip_is_exact_and_header_keys(tmp_path):
     cols = ["pelvis_tilt", "pelvis_tx", "hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
     data = RNG.normal(size=(40, 5)) * [10, 1, 30, 40, 10]
+    data[:, 3] = -np.abs(data[:, 3])  # gait2392's knee_angle: negative in flexion, at most +10°
     table = Table(cols, np.arange(40) / 100, data, {"inDegrees": "yes"}, "ik")
     path = tmp_path / "ik.mot"
     write_sto(path, table)
@@ -75,6 +76,20 @@ def test_a_rajagopal_coordinates_table_is_refused_not_read_with_gait2392_knee_si
               "opensim_ik")
     with pytest.raises(FileFormatError, match="knee_angle_r_beta.*positive in flexion"):
         clinical_from_opensim(t)
+
+
+def test_a_knee_angle_beyond_gait2392s_range_is_refused_without_a_beta_column():
+    """A Rajagopal-family table stripped of knee_angle_r_beta: its swing knee (+62°, positive in
+    flexion) lies beyond gait2392's +10° and is refused, not read as 62° of hyperextension. A
+    gait2392 knee at its own bound (+10°) is read."""
+    from gaitdyn.errors import FileFormatError
+
+    time = np.arange(5) / 100
+    swing = np.array([[5.0], [30.0], [62.0], [40.0], [8.0]])
+    with pytest.raises(FileFormatError, match=r"knee_angle_r reaches \+62\.0° at t = 0\.020 s.*gait2392"):
+        clinical_from_opensim(Table(["knee_angle_r"], time, swing, {"inDegrees": "yes"}, "ik"))
+    at_bound = clinical_from_opensim(Table(["knee_angle_l"], time, -swing + 15.0, {"inDegrees": "yes"}, "ik"))
+    assert np.rad2deg(at_bound["knee_flexion_l"]).min() == pytest.approx(-10.0)
 
 
 def test_grf_round_trip_and_moments(tmp_path):

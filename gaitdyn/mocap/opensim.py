@@ -6,7 +6,8 @@ are written with 17 significant digits (``%.17g``): written-then-read values are
 OpenSim gait-model coordinates, with gait2392's signs (the files gaitdyn writes), and their clinical
 meaning (:data:`gaitdyn.conventions.OPENSIM_TO_CLINICAL`). Rajagopal 2015's model and its descendants
 name the same coordinates but their ``knee_angle_r/l`` is positive in flexion (range 0...120°):
-:func:`clinical_from_opensim` refuses their tables (they carry ``knee_angle_r_beta``).
+:func:`clinical_from_opensim` refuses their tables (they carry ``knee_angle_r_beta``, or a
+``knee_angle`` beyond gait2392's +10°, as every swing of a knee positive in flexion does).
 
 =================  ========================  =====  ==========================================
 OpenSim            clinical                  sign   note
@@ -461,14 +462,20 @@ def grf_to_table(plates, time, *, name="ground_reactions", nan_to=0.0):
     return Table(cols, np.asarray(time, float), data, {"inDegrees": "no"}, name)
 
 
+#: gait2392's upper bound of ``knee_angle_r/l`` (deg): its knee extends at most 10° past straight.
+KNEE_ANGLE_MAX_DEG = 10.0
+
+
 def clinical_from_opensim(table: Table):
     """Clinical angles (rad; translations in m) from an OpenSim coordinates table with gait2392's signs.
 
     Raises
     ------
     FileFormatError
-        The table has a ``knee_angle_<side>_beta`` column: its model is Rajagopal 2015's family,
-        whose ``knee_angle`` is positive in flexion, the opposite of gait2392's.
+        The table has a ``knee_angle_<side>_beta`` column (its model is Rajagopal 2015's family,
+        whose ``knee_angle`` is positive in flexion, the opposite of gait2392's), or a
+        ``knee_angle_<side>`` beyond gait2392's range, above :data:`KNEE_ANGLE_MAX_DEG` (10°): no
+        gait2392 pose has it, and a knee positive in flexion flexes past it in every swing.
 
     Examples
     --------
@@ -483,6 +490,13 @@ def clinical_from_opensim(table: Table):
                               "model, whose knee_angle is positive in flexion; these signs are gait2392's "
                               "(knee_angle negative in flexion)")
     vals = table.angles_in_radians()
+    for name in ("knee_angle_r", "knee_angle_l"):
+        if name in vals and np.nanmax(vals[name], initial=-np.inf) > np.deg2rad(KNEE_ANGLE_MAX_DEG):
+            i = int(np.nanargmax(vals[name]))
+            raise FileFormatError(
+                f"{table.name or 'coordinates table'}: {name} reaches {np.rad2deg(vals[name][i]):+.1f}° at "
+                f"t = {table.time[i]:.3f} s, beyond gait2392's range (-120° to +{KNEE_ANGLE_MAX_DEG:g}°, negative "
+                "in flexion): a knee positive in flexion (Rajagopal 2015's family) would be read as hyperextended")
     return {OPENSIM_TO_CLINICAL[k][0]: OPENSIM_TO_CLINICAL[k][1] * v
             for k, v in vals.items() if k in OPENSIM_TO_CLINICAL}
 
