@@ -4,6 +4,9 @@ Every other module imports these facts from here instead of restating them.
 
 - :data:`GRAVITY`: standard gravity, m/s^2 (ISO 80000-3; the ISB benchmark's value). In ISB axes
   (Y up) the gravity vector is :data:`GRAVITY_VECTOR`.
+- :data:`CONTACT_N`: the vertical ground reaction (N) above which a foot is in contact with a plate:
+  plate events, the contact masks of the moments pipeline, and the centre of pressure (undefined
+  below it) all use it.
 - :class:`Side`: a leg, parsed from ``"r"``, ``"R"``, ``"right"``, ``"Right"`` (and the same for left).
 - :data:`MOMENT_SIGNS`: Pinocchio's ``tau`` of each planar joint -> the clinically named net internal
   moment (``hip extension = -tau_hip``, ``knee extension = +tau_knee``, ``ankle plantarflexion =
@@ -26,14 +29,18 @@ from enum import StrEnum
 from gaitdyn.errors import InputShapeError
 
 __all__ = [
-    "ANGLE_SIGNS", "GRAVITY", "GRAVITY_VECTOR", "MOMENT_SIGNS", "OPENSIM_COORDINATES", "OPENSIM_TO_CLINICAL",
-    "UNITS", "Column", "Side", "column_name", "joint_name", "parse_column", "parse_joint", "side_of",
+    "ANGLE_SIGNS", "CONTACT_N", "GRAVITY", "GRAVITY_VECTOR", "MOMENT_SIGNS", "OPENSIM_COORDINATES",
+    "OPENSIM_TO_CLINICAL", "UNITS", "Column", "Side", "column_name", "joint_name", "parse_column", "parse_joint",
+    "side_of",
 ]
 
 #: Standard gravity, m/s^2 (the only place the number is written).
 GRAVITY = 9.80665
 #: Gravity in ISB axes (X forward, Y up, Z right), m/s^2.
 GRAVITY_VECTOR = (0.0, -GRAVITY, 0.0)
+#: N: a vertical ground reaction above this is a foot's contact; below it the centre of pressure is
+#: undefined (a plate's noise and offset drift are of the order of a few newtons).
+CONTACT_N = 20.0
 
 
 class Side(StrEnum):

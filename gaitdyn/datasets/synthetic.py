@@ -20,7 +20,7 @@ How the trial is made (ISB world: X forward, Y up, Z to the right; SI units)
    moment the pelvis would need from elsewhere, zero at the nodes) is kept as
    :attr:`SyntheticTrial.residual`: between the nodes it is what the interpolation leaves.
 4. *Events*: foot strike and foot off where each foot's vertical force crosses
-   :data:`~gaitdyn.datasets.walking.EVENT_N` (:func:`~gaitdyn.datasets.walking.foot_contacts`).
+   :data:`~gaitdyn.conventions.CONTACT_N` (:func:`~gaitdyn.datasets.walking.foot_contacts`).
 5. *Markers*: a Plug-in-Gait set on the model (pelvis markers placed so that the Harrington
    regression returns the model's hip joint centres; knee, ankle markers laterally from ``kjc_s``,
    ``ajc_s``; heel and toe markers at ``heel_s``, ``toe_s``; shoulders on each side of ``sjc``),

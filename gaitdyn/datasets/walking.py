@@ -13,7 +13,7 @@ that it gives the shipped solution.
 :func:`foot_contacts` reads the stances off the feet's vertical force: a foot is loaded while it
 carries at least :data:`LOADED_N` (the smooth contact model never quite lets go; below that the
 force is dropped, from the plates and from the truth alike), and its strike and foot-off events are
-where the force crosses :data:`EVENT_N`, as a force-plate threshold sets them.
+where the force crosses :data:`~gaitdyn.conventions.CONTACT_N`, as a force-plate threshold sets them.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitdyn.conventions import CONTACT_N
 from gaitdyn.processing.runs import runs
 
 #: The shipped solution and the subject and speed it is of.
@@ -31,8 +32,6 @@ BUILTIN = Path(__file__).with_name("data") / "tracking_male_1.80m_72.6kg_1.3mps.
 BUILTIN_KEY = (1.80, 72.6, "male", 1.3)
 #: N: a foot carrying less is unloaded (its force dropped).
 LOADED_N = 1.0
-#: N: the vertical force at which a foot strike or foot off is placed.
-EVENT_N = 20.0
 
 
 @cache
@@ -94,7 +93,8 @@ class Stance:
     side : str
         ``"r"`` or ``"l"``.
     strike, off : float
-        s: the vertical force crosses :data:`EVENT_N` upwards and downwards (linear interpolation);
+        s: the vertical force crosses :data:`~gaitdyn.conventions.CONTACT_N` upwards and downwards
+        (linear interpolation);
         NaN where the contact began before the samples or goes on after them.
     first, last : int
         The first and last loaded sample (at least :data:`LOADED_N`).
@@ -113,8 +113,8 @@ class Stance:
 
 
 def _crossing(t: np.ndarray, f: np.ndarray, i: int) -> float:
-    """Time between samples ``i`` and ``i + 1`` where ``f`` crosses :data:`EVENT_N`."""
-    return float(t[i] + (EVENT_N - f[i]) / (f[i + 1] - f[i]) * (t[i + 1] - t[i]))
+    """Time between samples ``i`` and ``i + 1`` where ``f`` crosses :data:`~gaitdyn.conventions.CONTACT_N`."""
+    return float(t[i] + (CONTACT_N - f[i]) / (f[i + 1] - f[i]) * (t[i + 1] - t[i]))
 
 
 def foot_contacts(time: np.ndarray, fy: dict) -> list[Stance]:
@@ -137,7 +137,7 @@ def foot_contacts(time: np.ndarray, fy: dict) -> list[Stance]:
     out = []
     for side, f in fy.items():
         for first, last in runs(f >= LOADED_N):
-            above = np.flatnonzero(f[first:last + 1] >= EVENT_N) + first
+            above = np.flatnonzero(f[first:last + 1] >= CONTACT_N) + first
             if above.size == 0:
                 continue
             # the sample before the first above the threshold, and the one after the last, lie below it

@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gaitdyn.conventions import Side
+from gaitdyn.conventions import CONTACT_N, Side
 from gaitdyn.errors import FileFormatError
 from gaitdyn.mocap.c3d_block import read_block, read_head
 from gaitdyn.mocap.c3d_check import check_parameters, check_plate_geometry
@@ -139,7 +139,7 @@ def _check_plate(force, w, threshold, path) -> None:
         check_plate_geometry(w.corners, w.origin, w.index, str(path), plate_type=w.type)
 
 
-def read_c3d(path, *, cop_threshold: float = 20.0) -> Trial:
+def read_c3d(path, *, cop_threshold: float = CONTACT_N) -> Trial:
     """Read a C3D file into a :class:`~gaitdyn.mocap.trial.Trial` (lab axes, SI units).
 
     Parameters

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from gaitdyn.conventions import CONTACT_N
 from gaitdyn.errors import InputShapeError, MissingMarkerError, NoGaitCycleError
 from gaitdyn.mocap import markersets
 from gaitdyn.mocap.trial import Event
@@ -13,8 +14,6 @@ __all__ = ["plate_events", "zeni_events", "unmatched", "gait_cycles", "stride_ou
 
 #: A cycle whose duration is off the trial's median stride by more than this fraction is flagged.
 STRIDE_TOLERANCE = 0.10
-#: N: a vertical ground reaction above this is a foot contact (:func:`plate_events`' default).
-CONTACT_N = 20.0
 #: s: a loaded interval shorter than this is noise, not a contact (:func:`plate_events`' default).
 MIN_CONTACT_S = 0.1
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from gaitdyn.conventions import CONTACT_N
 from gaitdyn.errors import FileFormatError
 from gaitdyn.mocap.c3d import read_c3d
 from gaitdyn.mocap.opensim import read_trc
@@ -75,7 +76,7 @@ def trial_format(path) -> str:
     return by_suffix
 
 
-def read_trial(path, *, cop_threshold: float = 20.0, grf=None, loads=None, cutoff=None) -> Trial:
+def read_trial(path, *, cop_threshold: float = CONTACT_N, grf=None, loads=None, cutoff=None) -> Trial:
     """Read a motion-capture file (C3D, TRC) into a :class:`Trial` in the lab's axes, SI units.
 
     Parameters

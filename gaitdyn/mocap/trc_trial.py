@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitdyn.conventions import CONTACT_N
 from gaitdyn.errors import FileFormatError, InputShapeError
 from gaitdyn.mocap.opensim import read_sto, read_trc
 from gaitdyn.mocap.plate_filter import filter_wrench
@@ -179,7 +180,7 @@ def _sampled(g: GroundForce, time, cutoff, threshold):
     return fs, ms, cop, free, threshold
 
 
-def read_trc_grf(trc, grf, *, loads=None, cutoff=None, cop_threshold: float = 20.0):
+def read_trc_grf(trc, grf, *, loads=None, cutoff=None, cop_threshold: float = CONTACT_N):
     """A :class:`Trial` from a TRC marker file and a ground-reaction file at its own rate.
 
     Parameters

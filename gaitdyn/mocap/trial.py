@@ -15,6 +15,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from gaitdyn.conventions import CONTACT_N
+
 __all__ = ["Event", "ForcePlate", "Trial"]
 
 
@@ -126,7 +128,7 @@ class ForcePlate:
     corners: np.ndarray
     origin: np.ndarray
     type: int
-    cop_threshold: float = 20.0
+    cop_threshold: float = CONTACT_N
     side: str | None = None
     filtered_hz: float | None = None
     fine_time: np.ndarray | None = None

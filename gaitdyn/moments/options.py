@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from gaitdyn.conventions import CONTACT_N
 from gaitdyn.errors import SettingsError, SubjectParameterError
 
 __all__ = ["HIP_METHODS", "MODELS", "SIDES", "MomentsOptions", "Settings", "read_settings", "write_settings"]
@@ -109,7 +110,7 @@ class MomentsOptions:
     side: str = "both"
     cutoff: float | None = 6.0
     max_gap: float = 0.1
-    cop_threshold: float = 20.0
+    cop_threshold: float = CONTACT_N
     hip_method: str = "harrington"
     lab_mapping: str | tuple | None = None
     allow_no_plates: bool = False

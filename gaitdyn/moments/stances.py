@@ -29,8 +29,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitdyn.conventions import parse_column, parse_joint
-from gaitdyn.mocap.events import CONTACT_N, MIN_CONTACT_S
+from gaitdyn.conventions import CONTACT_N, parse_column, parse_joint
+from gaitdyn.mocap.events import MIN_CONTACT_S
 from gaitdyn.mocap.plate_filter import response_time
 from gaitdyn.mocap.trial import Event
 from gaitdyn.moments.contacts import plate_cover
@@ -96,7 +96,7 @@ def unmeasured_stances(events, loads, time, sides, lead: float) -> dict:
 def force_contacts(loads: dict, time) -> list[Event]:
     """Contacts and gait events from ground reactions given per foot (an OpenSim force file), not per plate.
 
-    Each foot's intervals with a vertical force above :data:`~gaitdyn.mocap.events.CONTACT_N` and at
+    Each foot's intervals with a vertical force above :data:`~gaitdyn.conventions.CONTACT_N` and at
     least :data:`~gaitdyn.mocap.events.MIN_CONTACT_S` long (as :func:`~gaitdyn.mocap.events.plate_events`)
     become its :attr:`~gaitdyn.moments.contacts.FootLoads.contacts` (clean unless the trial's first
     or last frame cuts them; set in place), and their first and last frames its ``Foot Strike`` and

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from gaitdyn.conventions import CONTACT_N
 from gaitdyn.errors import ModelError
 from gaitdyn.optimal.solution import WalkingSolution
 
@@ -47,7 +48,7 @@ def _zero_crossings(force: np.ndarray, floor: float) -> int:
     return int(np.count_nonzero(signs[1:] != signs[:-1]))
 
 
-def gait_figures(sol: WalkingSolution, reference=None, *, rate: float = 500.0, threshold: float = 20.0,
+def gait_figures(sol: WalkingSolution, reference=None, *, rate: float = 500.0, threshold: float = CONTACT_N,
                  floor: float = 0.01) -> dict:
     """The figures of issue 14's acceptance for one solution (see the module docstring).
 
