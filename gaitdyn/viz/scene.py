@@ -302,7 +302,18 @@ def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: s
     scene.cycles = [(str(s), float(a), float(b)) for s, a, b in
                     (contact_cycles(trajectory) if cycles is None else cycles)]
 
-    # Kinematics of every sample, in ISB world coordinates.
+    # Contact points: the trajectory's centre of pressure, else the force's frame on the model.
+    frames = {}
+    for frame in trajectory.forces:
+        if frame not in trajectory.cops and not model.existFrame(frame):
+            raise ModelError(f"force frame {frame!r} is not in model {model.name!r} and the trajectory "
+                             "gives no centre of pressure for it")
+        if frame not in trajectory.cops:
+            frames[frame] = model.getFrameId(frame)
+    contact_points = {frame: np.empty((n, 3)) if frame in frames else np.asarray(trajectory.cops[frame], float)
+                      for frame in trajectory.forces}
+
+    # Kinematics of every sample, in ISB world coordinates (one forward kinematics per sample).
     joints = sorted({g.parentJoint for g in visual.geometryObjects})
     poses = {j: np.empty((n, 4, 4)) for j in joints}
     points = np.empty((n, model.njoints, 3))
@@ -313,23 +324,11 @@ def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: s
         for j in joints:
             poses[j][k] = data.oMi[j].homogeneous
         points[k] = [data.oMi[j].translation for j in range(model.njoints)]
+        for frame, fid in frames.items():
+            contact_points[frame][k] = data.oMf[fid].translation
         com_path[k] = pin.centerOfMass(model, data, q[k]) if com and trajectory.com is None else 0.0
     if trajectory.com is not None:
         com_path = np.asarray(trajectory.com, float)
-    contact_points = {}
-    for frame in trajectory.forces:
-        if frame in trajectory.cops:
-            contact_points[frame] = np.asarray(trajectory.cops[frame], float)
-        elif model.existFrame(frame):
-            fid = model.getFrameId(frame)
-            pts = np.empty((n, 3))
-            for k in range(n):
-                pin.framesForwardKinematics(model, data, q[k])
-                pts[k] = data.oMf[fid].translation
-            contact_points[frame] = pts
-        else:
-            raise ModelError(f"force frame {frame!r} is not in model {model.name!r} and the trajectory "
-                             "gives no centre of pressure for it")
 
     # Root: the display rotation, and a shift that puts the middle of the path at meshcat's origin
     # (the viewer's orbit controls turn about the origin), and a tidy viewer.
