@@ -55,32 +55,40 @@ from gaitdyn.trajectory import Trajectory
 __all__ = ["cycle_curves", "write_files", "write_outputs"]
 
 
-def _kinetic_row(time, series, cycle) -> np.ndarray:
-    """A kinetic column over ``cycle``, NaN after its :attr:`~gaitdyn.moments.result.Cycle.kinetic_end`."""
-    row = normalise_cycle(time, series, cycle.start, cycle.end)
-    if cycle.kinetic_end is not None:
-        row[np.linspace(cycle.start, cycle.end, len(row)) > cycle.kinetic_end] = np.nan
-    return row
+def _cycle_rows(time, series: list, cycle, kinetic: bool) -> np.ndarray:
+    """Columns over one cycle, shape (101, k): :func:`normalise_cycle` once, on the samples that bracket it.
+
+    A kinetic block is NaN after the cycle's :attr:`~gaitdyn.moments.result.Cycle.kinetic_end`.
+    """
+    # normalise_cycle reads each point's bracketing samples j and j + 1: from the start's j to the end's j + 1
+    lo = max(int(np.searchsorted(time, cycle.start, side="right")) - 1, 0)
+    hi = min(int(np.searchsorted(time, cycle.end, side="right")) + 1, len(time))
+    rows = normalise_cycle(time[lo:hi], np.column_stack([s[lo:hi] for s in series]), cycle.start, cycle.end)
+    if kinetic and cycle.kinetic_end is not None:
+        rows[np.linspace(cycle.start, cycle.end, len(rows)) > cycle.kinetic_end] = np.nan
+    return rows
 
 
 def cycle_curves(result) -> dict[str, dict[str, np.ndarray]]:
     """Each column over each of its side's cycles: ``{column: {side: (n_cycles, 101)}}``.
 
     Kinetic columns (moments, reactions, ground loads) only over the cycles whose stance is on a
-    plate, and NaN after a cycle's ``kinetic_end`` (its next strike off the plates).
+    plate, and NaN after a cycle's ``kinetic_end`` (its next strike off the plates). The columns
+    of one side and kind are normalised together, one block per cycle.
     """
-    out: dict[str, dict[str, np.ndarray]] = {}
-    for name, series in result.columns.items():
+    groups: dict = {}
+    for name in result.columns:
         side = parse_column(name).side
-        if side not in result.sides:
-            continue
-        if is_kinetic(name):
-            rows = [_kinetic_row(result.time, series, c) for c in result.cycles_of(side) if c.stride_ok and c.on_plate]
-        else:
-            rows = [normalise_cycle(result.time, series, c.start, c.end) for c in result.cycles_of(side) if c.stride_ok]
-        if rows:
-            out.setdefault(name, {})[side] = np.array(rows)
-    return out
+        if side in result.sides:
+            groups.setdefault((side, is_kinetic(name)), []).append(name)
+    curves = {}
+    for (side, kinetic), names in groups.items():
+        cycles = [c for c in result.cycles_of(side) if c.stride_ok and (c.on_plate or not kinetic)]
+        if cycles:
+            series = [result.columns[name] for name in names]
+            rows = np.stack([_cycle_rows(result.time, series, c, kinetic) for c in cycles])  # (n_cycles, 101, k)
+            curves.update({name: {side: np.ascontiguousarray(rows[:, :, i])} for i, name in enumerate(names)})
+    return {name: curves[name] for name in result.columns if name in curves}
 
 
 def _write_csv(path: Path, header: list[str], rows: np.ndarray) -> None:
