@@ -3,9 +3,11 @@
 counts, wall and CPU times, and the main figures of each solution.
 
 Run: ``.venv/bin/python pipelines/bench_optimal.py [--skip-predictive]``. Goals on a 2-core machine:
-tracking < 30 s, predictive < 2 min. Anchors: a torque-driven 5-link walker with a pinned stance foot
-solves in CasADi in < 5 s (tomvanwouwe1992/2D-gait-simulations); opty's torque-driven gait2d
-example and OpenSim Moco's 2-D walking example take minutes.
+tracking < 30 s, predictive < 2 min; the tracking goal was set for one 40-node solve, and the
+gait is now solved on 40 nodes and then refined to 160 (``solve_tracking``'s default, about a
+minute in all); the predictive one on 40 nodes. Anchors: a torque-driven 5-link walker with a
+pinned stance foot solves in CasADi in < 5 s (tomvanwouwe1992/2D-gait-simulations); opty's
+torque-driven gait2d example and OpenSim Moco's 2-D walking example take minutes.
 """
 
 from __future__ import annotations
@@ -38,11 +40,13 @@ def main() -> None:
     print(f"problem built (CasADi node function, 40 nodes): {time.perf_counter() - t0:.2f} s")
     reference = winter_reference(default_winter_path())
     c0 = time.process_time()
-    sol = solve_tracking(params, 1.3, reference=reference, problem=problem)
+    sol = solve_tracking(params, 1.3, reference=reference)
     figs = gait_figures(sol, reference)
-    print(_line("tracking 1.3 m/s", sol, time.process_time() - c0, figs)
-          + f"; RMS hip/knee/ankle {figs['rms_deg']['hip']:.1f}/{figs['rms_deg']['knee']:.1f}/"
-          f"{figs['rms_deg']['ankle']:.1f} deg")
+    first = sol.stats["coarse"]
+    print(_line("tracking 1.3 m/s, 160 nodes", sol, time.process_time() - c0, figs)
+          + f" (after {first['iterations']} iterations, {first['solve_time_s']:.1f} s on {first['n_nodes']} nodes; "
+          f"CPU: both, problems' construction included); RMS hip/knee/ankle {figs['rms_deg']['hip']:.1f}/"
+          f"{figs['rms_deg']['knee']:.1f}/{figs['rms_deg']['ankle']:.1f} deg")
     if "--skip-predictive" in sys.argv:
         return
     for speed in (1.0, 1.3, 1.6):

@@ -11,21 +11,21 @@ def written(synthetic_files):
     return synthetic_files
 
 
-@pytest.mark.xfail(strict=True, reason="measured (noise-free, unfiltered): hip 5.2, knee 4.0, ankle 0.6 % RMS of peak, "
-                   "the error at heel strike: the trial's 40-node solution has node accelerations that its positions "
-                   "do not carry (test_datasets_synthetic's momentum xfail)")
 def test_unfiltered_pipeline_recovers_the_noise_free_truth(tmp_path):
-    """Without marker noise or filter the pipeline is exact up to the plates' resampling to the marker rate."""
-    files = write_trial(generate_trial(1.80, 72.6, "male", noise_mm=0.0), tmp_path / "trial")
+    """Without marker noise or filter the pipeline is exact up to the sampling: markers at 400 Hz,
+    whose second differences resolve the feet's impacts (at the default 100 Hz they straddle them:
+    hip 4.6, knee 3.2, ankle 0.5 % RMS of peak, the error in the samples either side of each heel
+    strike)."""
+    files = write_trial(generate_trial(1.80, 72.6, "male", noise_mm=0.0, rate=400), tmp_path / "trial")
     errors = recovery_errors(gd.compute_moments(files["c3d"], options=gd.MomentsOptions(cutoff=None)),
                              read_truth(files["truth"]))
     print("unfiltered recovery, RMS % of peak:", {k: round(v, 2) for k, v in errors.items()})
     assert len(errors) == 6 and max(errors.values()) < 1.5
 
 
-@pytest.mark.xfail(strict=True, reason="measured at 6 Hz: hip 3.9, knee 6.4, ankle 1.7 % RMS of peak "
-                   "(worst of the two sides), at heel strike "
-                   "and toe-off, where the trial's truth has the sharp transients of its 40-node solution")
+@pytest.mark.xfail(strict=True, reason="measured at 6 Hz: hip 4.7, knee 7.2, ankle 1.8 % RMS of peak "
+                   "(worst of the two sides), at heel strike and toe-off, where the truth has transients that "
+                   "the 6 Hz filter removes (unfiltered at 400 Hz: within 1.2 %)")
 def test_default_filtering_recovers_the_truth_to_3_percent(written):
     errors = recovery_errors(gd.compute_moments(written["c3d"]), read_truth(written["truth"]))
     print("6 Hz recovery, RMS % of peak:", {k: round(v, 2) for k, v in errors.items()})

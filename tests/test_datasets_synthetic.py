@@ -118,11 +118,10 @@ def test_grf_balances_the_solutions_accelerations(trial):
     assert np.abs(trial.residual[:, :2]).max() < 0.02 * bw
 
 
-@pytest.mark.xfail(strict=True, reason="measured: |GRF - m(a_com - g)| 2.2 % BW RMS, 15 % BW at heel strike, a_com "
-                   "from the recorded positions: the 40-node trapezoidal solution does not resolve the stiff "
-                   "contact at heel strike (its node accelerations oscillate; see the ABA check), so positions "
-                   "between the nodes cannot carry the forces' momentum; Hermite-Simpson or more nodes would")
 def test_grf_is_the_rate_of_momentum_of_the_recorded_motion(trial):
+    """The recorded forces carry the body's momentum: GRF = m (a_com - g), a_com by central
+    differences of the centre of mass of the recorded motion, to 1 % BW RMS (the 40-node solution of
+    stop 16 missed by 2.2 % BW, 15 % at heel strike: its mesh did not resolve the contact)."""
     model, data, _ = load(trial.urdf)
     fine = trial.fine
     h = fine["time"][1] - fine["time"][0]

@@ -23,7 +23,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    "columns percent,hip_flexion_deg,knee_flexion_deg,ankle_dorsiflexion_deg[,trunk_deg] "
                    "(needs --stride-time); without --track: the predictive, minimum-effort gait")
     p.add_argument("--stride-time", type=float, help="target stride time, s (tracking; default scaled from Winter)")
-    p.add_argument("--nodes", type=int, default=40, help="collocation nodes per half stride (default 40)")
+    p.add_argument("--nodes", type=int, help="collocation nodes per half stride (default: tracking 160, solved "
+                   "first on 40 and refined; predictive 40)")
     p.add_argument("--strides", type=int, default=2, help="strides written to the trajectory (default 2)")
     p.add_argument("-o", "--output", required=True, help="output folder (created or replaced)")
     return p
@@ -50,23 +51,24 @@ def run(args) -> int:
     from gaitdyn.viz import write_html
     from gaitdyn.viz.solution_plots import plot_solution
 
-    if args.strides < 1 or args.nodes < 10:
+    if args.strides < 1 or (args.nodes is not None and args.nodes < 10):
         raise ModelError(f"--strides must be >= 1 and --nodes >= 10, got {args.strides}, {args.nodes}")
     params = segment_parameters(args.height, args.mass, args.sex)
     out = Path(args.output)
     if out.exists() and not out.is_dir():
         raise ModelError(f"-o {out} is a file, not a folder")
+    nodes = {} if args.nodes is None else {"n_nodes": args.nodes}  # else each problem's default
     if args.track:
         from gaitdyn.optimal.tracking import solve_tracking
 
         reference = _reference(args.track, args.stride_time)
-        sol = solve_tracking(params, args.speed, reference=reference, stride_time=args.stride_time,
-                             n_nodes=args.nodes, verbose=True)
+        sol = solve_tracking(params, args.speed, reference=reference, stride_time=args.stride_time, verbose=True,
+                             **nodes)
     else:
         from gaitdyn.optimal.predictive import solve_predictive
 
         reference = None
-        sol = solve_predictive(params, args.speed, n_nodes=args.nodes, verbose=True)
+        sol = solve_predictive(params, args.speed, verbose=True, **nodes)
     figs = gait_figures(sol, reference)
     with output_dir(out) as tmp:
         paths = write_solution(sol, tmp, n_strides=args.strides, figures=figs)

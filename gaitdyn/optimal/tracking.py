@@ -22,6 +22,16 @@ weights 1 / 5 / 15 gave hip extensor peaks of 2.4 / 1.9 / 1.5 N m/kg and propuls
 :meth:`~gaitdyn.optimal.collocation.Collocation.force_rate` and the no-slip penalty of
 :meth:`~gaitdyn.optimal.collocation.Collocation.slipping`.
 
+The half stride is solved on 160 nodes (h = 3.3 ms at Winter's cadence), in two meshes: first on
+40 nodes from the reference's angles, then on 160 from that solution (:func:`refined_guess`); a
+cold start on 160 nodes reaches IPOPT's iteration limit. 40 nodes alone do not resolve the
+stiff contact of the light foot: an ABA forward simulation driven by their torques leaves the
+solution by 15.7° within 0.2 s (4.5° at 80 nodes, 1.0° at 120, 0.31° at 160), and the ground
+reactions between their nodes miss the body's rate of momentum by 2.2 % BW RMS. The finer mesh
+also shows what the coarse one hid: the heel reaches the ground with its forward velocity spent
+and slides back at up to 2 cm/s as it loads, a propulsive blip of 3 % BW for about 8 ms before
+the braking phase (Winter's heel marker still moves forward at 0.3-0.4 m/s at heel strike).
+
 Examples
 --------
 >>> from gaitdyn.anthropometry import segment_parameters
@@ -223,6 +233,17 @@ def reference_guess(problem: HalfStride, reference: GaitReference, speed: float,
     return s, sd, sdd, duration
 
 
+def refined_guess(problem: HalfStride, coarse: WalkingSolution):
+    """A coarser mesh's solution on ``problem``'s nodes (a warm start): ``(s, sd, sdd, duration)``.
+
+    Positions and rates from the solution's cubic Hermite interpolation, accelerations linear
+    between its nodes (:meth:`WalkingSolution.resample`), over the same duration.
+    """
+    n = problem.n_nodes
+    half = coarse.resample(1, (n - 1) / coarse.duration)
+    return half.s[:n], half.sd[:n], half.sdd[:n], coarse.duration
+
+
 def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolution:
     """A :class:`WalkingSolution` from a solved :class:`Collocation`'s values and stats."""
     S, SD, SDD = (np.asarray(values[k]).T for k in ("S", "SD", "SDD"))
@@ -230,8 +251,8 @@ def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolutio
 
 
 def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.PathLike | None = None,
-                   stride_time: float | None = None, n_nodes: int = 40, effort: float = 15.0, smoothness: float = 0.3,
-                   support: float = 5.0, torque_rate: float = 5.0,
+                   stride_time: float | None = None, n_nodes: int = 160, coarse: int | None = 40, effort: float = 15.0,
+                   smoothness: float = 0.3, support: float = 5.0, torque_rate: float = 5.0,
                    problem: HalfStride | None = None, verbose: bool = False) -> WalkingSolution:
     """Solve the tracking gait of a ``body7`` subject (see the module docstring).
 
@@ -248,7 +269,12 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
         Target stride time, s (the solution stays within ±20 %); default from the reference's
         geometry at ``speed`` (:func:`reference_guess`).
     n_nodes : int
-        Collocation nodes of the half stride.
+        Collocation nodes of the half stride (160: h = 3.3 ms at 1.3 m/s, which resolves the
+        stiff contact: see the module docstring).
+    coarse : int, optional
+        Mesh refinement: the problem is first solved on ``coarse`` nodes from the reference's
+        angles, then on ``n_nodes`` from that solution (:func:`refined_guess`). ``None``, or not
+        fewer than ``n_nodes``: one solve from the reference's angles.
     effort : float
         Weight of the effort term.
     problem : HalfStride, optional
@@ -259,6 +285,7 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
     Returns
     -------
     WalkingSolution
+        Its ``stats``: IPOPT's on the final mesh, and under ``"coarse"`` those of the first one.
     """
     from gaitdyn.models import body7, load
 
@@ -294,13 +321,22 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
     # the pelvis height that the reference angles imply with a foot on the ground: without it the
     # angles alone are tracked as well by hopping
     height = col.time_mean(((col.S[1, :] - ca.DM(guess[0][:, 1]).T) / 0.02) ** 2)
-    col.set_guess(*guess)
+    first = None
+    if coarse is not None and coarse < n:
+        first = solve_tracking(params, speed, reference=reference, stride_time=stride_time, n_nodes=coarse,
+                               coarse=None, effort=effort, smoothness=smoothness, support=support,
+                               torque_rate=torque_rate, verbose=verbose)
+        col.set_guess(*refined_guess(problem, first))
+    else:
+        col.set_guess(*guess)
     objective = track + height + effort * work + smoothness * col.force_rate() + col.slipping()
     if support:
         objective += support * double_support(col, reference.stance - 0.5)
     if torque_rate:
         objective += torque_rate * col.torque_rate()
     values, stats = col.solve(objective, verbose=verbose)
+    if first is not None:
+        stats["coarse"] = {"n_nodes": coarse, **first.stats}
     return make_solution("tracking", urdf, col, values, stats)
 
 
