@@ -22,7 +22,7 @@ weights 1 / 5 / 15 gave hip extensor peaks of 2.4 / 1.9 / 1.5 N m/kg and propuls
 :meth:`~gaitdyn.optimal.collocation.Collocation.force_rate` and the no-slip penalty of
 :meth:`~gaitdyn.optimal.collocation.Collocation.slipping`.
 
-The half stride is solved on 160 nodes (h = 3.3 ms at Winter's cadence), in two meshes: first on
+The half stride is solved on 160 nodes (h = 3.2 ms at 1.3 m/s), in two meshes: first on
 40 nodes from the reference's angles, then on 160 from that solution (:func:`refined_guess`); a
 cold start on 160 nodes reaches IPOPT's iteration limit. 40 nodes alone do not resolve the
 stiff contact of the light foot: an ABA forward simulation driven by their torques leaves the
@@ -269,7 +269,7 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
         Target stride time, s (the solution stays within ±20 %); default from the reference's
         geometry at ``speed`` (:func:`reference_guess`).
     n_nodes : int
-        Collocation nodes of the half stride (160: h = 3.3 ms at 1.3 m/s, which resolves the
+        Collocation nodes of the half stride (160: h = 3.2 ms at 1.3 m/s, which resolves the
         stiff contact: see the module docstring).
     coarse : int, optional
         Mesh refinement: the problem is first solved on ``coarse`` nodes from the reference's

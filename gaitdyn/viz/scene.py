@@ -303,13 +303,12 @@ def build_scene(trajectory: Trajectory, /, *, urdf: str | None = None, meshes: s
                     (contact_cycles(trajectory) if cycles is None else cycles)]
 
     # Contact points: the trajectory's centre of pressure, else the force's frame on the model.
-    frames = {}
-    for frame in trajectory.forces:
-        if frame not in trajectory.cops and not model.existFrame(frame):
+    frames = {}  # frame -> id, for the forces without a centre of pressure
+    for frame in (f for f in trajectory.forces if f not in trajectory.cops):
+        if not model.existFrame(frame):
             raise ModelError(f"force frame {frame!r} is not in model {model.name!r} and the trajectory "
                              "gives no centre of pressure for it")
-        if frame not in trajectory.cops:
-            frames[frame] = model.getFrameId(frame)
+        frames[frame] = model.getFrameId(frame)
     contact_points = {frame: np.empty((n, 3)) if frame in frames else np.asarray(trajectory.cops[frame], float)
                       for frame in trajectory.forces}
 
