@@ -200,3 +200,30 @@ def test_group_curves_order_panels_conditions_and_trials():
             expected = [[by[(t, side, variable, p)] for p in range(101)] for t in trials]
             np.testing.assert_array_equal(curves[panel][condition], expected)
     assert tables.group_curves(means, "_nothing") == {}
+
+
+def test_a_chunk_rerun_keeps_the_trials_it_finished_and_runs_the_rest(tmp_path, synthetic_files):
+    """What Dask's rerun of a chunk after its worker died does: the trials whose result folders were
+    installed are not processed again (their files untouched), the others are run; all succeed."""
+    import shutil
+
+    from gaitdyn.batch.adapter import options_from
+    from gaitdyn.batch.trial import STAGING, finished, process_trial, process_trials
+    from gaitdyn.io import OUTPUT_MARK
+
+    for name in ("a", "b"):
+        (tmp_path / "in" / name).mkdir(parents=True)
+        shutil.copyfile(synthetic_files["c3d"], tmp_path / "in" / name / "walk.c3d")
+    trials = collect_trials([tmp_path / "in"])
+    out = tmp_path / "out"
+    (out / STAGING).mkdir(parents=True)
+    options = options_from()
+    assert process_trial(trials[0], out, options, plots=False).error is None  # the dead worker's first trial
+    mark = (out / trials[0].trial / OUTPUT_MARK).stat()
+    assert finished(trials[0], out, options, False) and not finished(trials[1], out, options, False)
+    outcomes = process_trials(trials, out, options, plots=False)
+    assert [o.error for o in outcomes] == [None, None] and [o.trial for o in outcomes] == [t.trial for t in trials]
+    again = (out / trials[0].trial / OUTPUT_MARK).stat()
+    assert (again.st_ino, again.st_mtime_ns) == (mark.st_ino, mark.st_mtime_ns)  # not processed twice
+    assert finished(trials[1], out, options, False)
+    assert not finished(trials[1], out, options, True)  # another setting (plots) is not this result

@@ -72,6 +72,12 @@ def is_done(folder: Path, options, source: TrialSource, plots: bool, checksum: s
         return False
 
 
+def finished(source: TrialSource, out: str | Path, options, plots: bool) -> bool:
+    """Whether ``out`` holds a complete result of ``source`` for these options (:func:`is_done`)."""
+    folder = Path(out) / source.trial
+    return folder.is_dir() and is_done(folder, options, source, plots, sha256(source.path))
+
+
 def _install(staging: Path, final: Path) -> None:
     """Move a complete staging folder to ``final``, replacing a previous gaitdyn result there."""
     final.parent.mkdir(parents=True, exist_ok=True)
@@ -131,3 +137,21 @@ def process_trial(source: TrialSource, out: str | Path, options, plots: bool = T
         first = (str(exc).strip().splitlines() or [""])[0]
         return TrialOutcome(source.trial, f"{type(exc).__name__}: {first}", time.perf_counter() - t0)
     return TrialOutcome(source.trial, None, time.perf_counter() - t0)
+
+
+def process_trials(sources: list[TrialSource], out: str | Path, options, plots: bool = True) -> list[TrialOutcome]:
+    """:func:`process_trial` on each of a chunk of trials (one Dask task); never raises for a bad trial.
+
+    A trial whose complete result is there already (:func:`finished`) is not run again: when a
+    worker dies, Dask reruns its task elsewhere, and the trials of the chunk that it had finished
+    (their folders installed whole) are kept, not processed twice. Their outcome is a success.
+
+    Examples
+    --------
+    >>> from gaitdyn.batch.sources import collect_trials
+    >>> outcomes = process_trials(collect_trials(["trials/"])[:4], "results/", options_from())  # doctest: +SKIP
+    >>> [o.error for o in outcomes]  # doctest: +SKIP
+    [None, None, None, None]
+    """
+    return [TrialOutcome(s.trial) if finished(s, out, options, plots) else process_trial(s, out, options, plots)
+            for s in sources]
