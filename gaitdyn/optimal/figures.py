@@ -70,7 +70,9 @@ def gait_figures(sol: WalkingSolution, reference=None, *, rate: float = 500.0, t
     Returns
     -------
     dict
-        ``stance_percent``, ``vgrf_peaks_bw`` (first, second), ``vgrf_valley_bw``,
+        ``stance_percent``, ``vgrf_peaks_bw`` (first, second: each half of stance's largest
+        value, NaN where it lies at the boundary between the halves, a shoulder of a single-peaked
+        curve rather than a peak), ``vgrf_valley_bw`` (the lowest value between them; NaN without two peaks),
         ``fore_aft_zero_crossings``, ``braking_bw``, ``propulsion_bw``, ``moment_peaks`` (knee
         extensor, hip extensor, ankle plantarflexor, N m/kg), ``swing_knee_flexion_deg``,
         ``within_limits``, ``max_penetration_m``, ``stride_length_m``, ``stride_time_s``, the
@@ -91,6 +93,9 @@ def gait_figures(sol: WalkingSolution, reference=None, *, rate: float = 500.0, t
     p1, p2 = float(st_fy[:half].max()), float(st_fy[half:].max())
     i1, i2 = int(np.argmax(st_fy[:half])), half + int(np.argmax(st_fy[half:]))
     valley = float(st_fy[i1:i2 + 1].min()) if i2 > i1 else p1
+    # a half whose largest value lies where the halves meet holds a shoulder of the other half's peak
+    if i1 == half - 1 or i2 == half:
+        p1, p2, valley = (np.nan if i1 == half - 1 else p1), (np.nan if i2 == half else p2), np.nan
     crossings = _zero_crossings(st_fx[st_fy >= 0.05], floor)
     tree = sol.problem.tree
     col = {j: tree.segment_index(f"{j}_r") for j in ("hip", "knee", "ankle")}

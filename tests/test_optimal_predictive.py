@@ -1,0 +1,70 @@
+"""The predictive (minimum-effort) gait of gaitdyn.optimal at 1.3 m/s: what issue 14 asks of it.
+
+One solve of a 1.80 m, 72.6 kg male from the generic guess, no normative data (it needs no file
+from ``../shared``), shared by the module.
+"""
+
+import numpy as np
+import pytest
+from scipy.signal import find_peaks
+
+from gaitdyn.anthropometry import segment_parameters
+from gaitdyn.optimal.figures import _stride_from_strike, gait_figures
+from gaitdyn.optimal.predictive import solve_predictive
+from gaitdyn.optimal.verify import forward_simulation, rnea_check
+
+
+@pytest.fixture(scope="module")
+def predicted():
+    return solve_predictive(segment_parameters(1.80, 72.6, "male"), 1.3)
+
+
+def test_rnea_reproduces_the_predicted_torques_at_the_nodes(predicted):
+    err = rnea_check(predicted)
+    assert err["tau_max_abs_Nm"] < 1e-6
+    assert err["root_max_abs"] < 1e-6  # no residual force or moment on the pelvis
+
+
+def _stance_vgrf(sol) -> np.ndarray:
+    """The right foot's vertical GRF over its stance from heel strike, BW (500 Hz)."""
+    _, loads, win = _stride_from_strike(sol, 500.0, 20.0)
+    fy = loads.force["r"][win, 1] / sol.problem.weight
+    return fy[:np.flatnonzero(fy < 20.0 / sol.problem.weight)[0]]
+
+
+def _peaks(stance: np.ndarray) -> np.ndarray:
+    """Local maxima that stand out 0.05 BW from the curve around them (scipy's prominence)."""
+    peaks, props = find_peaks(stance, prominence=0.05)
+    print(f"\nvGRF peaks {np.round(stance[peaks], 3)} BW at {np.round(100 * peaks / stance.size, 1)} % of stance, "
+          f"prominences {np.round(props['prominences'], 3)}")
+    return peaks
+
+
+def test_the_swing_knee_flexes_at_least_40_degrees(predicted):
+    figures = gait_figures(predicted)
+    print(f"\nswing knee {figures['swing_knee_flexion_deg']:.1f} deg")
+    assert figures["swing_knee_flexion_deg"] >= 40.0
+
+
+def test_gait_figures_count_the_vgrf_peaks_that_find_peaks_finds(predicted):
+    """gait_figures' peaks (each half of stance's largest value, NaN at the halves' boundary) against
+    scipy's peak finder on the same curve: as many peaks, at the same heights."""
+    peaks = _peaks(stance := _stance_vgrf(predicted))
+    reported = [p for p in gait_figures(predicted)["vgrf_peaks_bw"] if np.isfinite(p)]
+    assert len(reported) == len(peaks) >= 1
+    assert np.allclose(sorted(reported), sorted(stance[peaks]), atol=1e-9)
+
+
+@pytest.mark.xfail(strict=True, reason="measured: one peak, 1.16 BW at 35 % of stance, then a decline without a "
+                   "second rise (gait_figures reported its second half's largest value, 1.03 BW, as a second peak "
+                   "before this stop)")
+def test_the_vertical_grf_has_two_peaks(predicted):
+    """Issue 14 at 1.3 m/s: the right foot's vertical GRF has two peaks in stance."""
+    assert len(_peaks(_stance_vgrf(predicted))) == 2
+
+
+@pytest.mark.xfail(strict=True, reason="measured 6.65 deg: the predictive gait is solved on 40 nodes (h = 14 ms), "
+                   "which do not resolve the contact; refined to 160 nodes from that solution, IPOPT stops at "
+                   "Solved_To_Acceptable_Level after 327 iterations, which the solver refuses")
+def test_aba_forward_simulation_follows_the_predicted_gait_for_0_2_s(predicted):
+    assert forward_simulation(predicted, 0.2)["max_angle_error_deg"] < 1.0
