@@ -68,3 +68,19 @@ def test_the_vertical_grf_has_two_peaks(predicted):
                    "Solved_To_Acceptable_Level after 327 iterations, which the solver refuses")
 def test_aba_forward_simulation_follows_the_predicted_gait_for_0_2_s(predicted):
     assert forward_simulation(predicted, 0.2)["max_angle_error_deg"] < 1.0
+
+
+def test_the_summary_is_strict_json_with_null_for_the_missing_peak(predicted, tmp_path):
+    """JSON has no NaN: the second vGRF peak that this gait lacks is written as null."""
+    import json
+
+    from gaitdyn.optimal.outputs import write_solution
+
+    write_solution(predicted, tmp_path, figures=gait_figures(predicted))
+
+    def refuse(name):
+        raise ValueError(f"not JSON: {name}")
+
+    summary = json.loads((tmp_path / "summary.json").read_text(), parse_constant=refuse)
+    assert summary["vgrf_peaks_bw"][1] is None and summary["vgrf_valley_bw"] is None
+    assert summary["vgrf_peaks_bw"][0] > 1.0 and summary["kind"] == "predictive"

@@ -9,7 +9,8 @@ Written into a folder (the caller makes it atomic with :func:`gaitdyn.io.output_
 ``grf.csv``
     time (s) and per foot Fx, Fy (N, on the foot, world) and CoP x (m; empty where unloaded);
 ``summary.json``
-    solver statistics and the figures of :func:`gaitdyn.optimal.figures.gait_figures`.
+    solver statistics and the figures of :func:`gaitdyn.optimal.figures.gait_figures` (null
+    where a figure does not exist, such as the second vGRF peak of a single-peaked curve).
 """
 
 from __future__ import annotations
@@ -24,6 +25,18 @@ RATE = 100.0
 
 def _csv(path: Path, header, columns) -> None:
     np.savetxt(path, np.column_stack(columns), delimiter=",", header=",".join(header), comments="", fmt="%.10g")
+
+
+def _json_ready(value):
+    """``value`` with every non-finite float as None: JSON has no NaN, and a figure that does not
+    exist (the second vGRF peak of a single-peaked curve) is null."""
+    if isinstance(value, dict):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v) for v in value]
+    if isinstance(value, (float, np.floating)) and not np.isfinite(value):
+        return None
+    return value
 
 
 def write_solution(sol, folder, *, n_strides: int = 2, figures: dict | None = None) -> list[Path]:
@@ -50,6 +63,7 @@ def write_solution(sol, folder, *, n_strides: int = 2, figures: dict | None = No
                    ("angles_deg", "moment_curves", "reference_deg")}
         summary["solver"] = sol.stats
         summary["kind"] = sol.kind
-        (folder / "summary.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+        text = json.dumps(_json_ready(summary), indent=2, default=float, allow_nan=False)
+        (folder / "summary.json").write_text(text + "\n")
         paths.append(folder / "summary.json")
     return paths
