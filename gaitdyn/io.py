@@ -35,6 +35,9 @@ import ctypes
 import errno
 import fcntl
 import functools
+import json
+import math
+import numbers
 import os
 import shutil
 import sys
@@ -45,10 +48,36 @@ from pathlib import Path
 
 from gaitdyn.errors import GaitdynError, OutputError
 
-__all__ = ["OUTPUT_MARK", "OutputError", "atomic_write", "check_output_dir", "check_output_file", "output_dir"]
+__all__ = ["OUTPUT_MARK", "OutputError", "atomic_write", "check_output_dir", "check_output_file", "json_text",
+           "output_dir"]
 
 #: Marks a folder written by :func:`output_dir`, the only kind it may replace.
 OUTPUT_MARK = ".gaitdyn-output"
+
+
+def json_text(value, **dumps) -> str:
+    """Strict JSON of ``value``: every non-finite number (NaN, ±inf) as ``null``.
+
+    Python's :func:`json.dumps` writes a bare ``NaN``, which other JSON readers refuse; in a result
+    a NaN is a figure that does not exist (a cadence without strides, a second vGRF peak of a
+    single-peaked curve), which JSON spells ``null``. Other numbers (numpy's too) are written as
+    numbers; ``dumps`` goes to :func:`json.dumps` (``indent=2``, ...).
+
+    Examples
+    --------
+    >>> json_text({"peaks_bw": (1.16, float("nan")), "n": 3})
+    '{"peaks_bw": [1.16, null], "n": 3}'
+    """
+    def finite(v):
+        if isinstance(v, dict):
+            return {k: finite(x) for k, x in v.items()}
+        if isinstance(v, (list, tuple)):
+            return [finite(x) for x in v]
+        if isinstance(v, numbers.Real) and not isinstance(v, numbers.Integral) and not math.isfinite(v):
+            return None
+        return v
+
+    return json.dumps(finite(value), default=float, allow_nan=False, **dumps)
 
 
 def _umask() -> int:

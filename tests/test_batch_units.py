@@ -227,3 +227,19 @@ def test_a_chunk_rerun_keeps_the_trials_it_finished_and_runs_the_rest(tmp_path, 
     assert (again.st_ino, again.st_mtime_ns) == (mark.st_ino, mark.st_mtime_ns)  # not processed twice
     assert finished(trials[1], out, options, False)
     assert not finished(trials[1], out, options, True)  # another setting (plots) is not this result
+
+
+def test_json_text_writes_what_does_not_exist_as_null():
+    """A trial's summary.json and simulate's: NaN and infinities (numpy's too) become null, which any
+    JSON reader takes (Python's json.dumps would write a bare NaN); other numbers stay numbers."""
+    import json
+
+    from gaitdyn.io import json_text
+
+    def refuse(name):
+        raise ValueError(f"not JSON: {name}")
+
+    text = json_text({"cadence": np.float64("nan"), "peaks": (np.float32(np.inf), 1.5, -np.inf), "n": np.int64(3),
+                      "ok": True, "speed": np.float32(1.25)})
+    assert json.loads(text, parse_constant=refuse) == {"cadence": None, "peaks": [None, 1.5, None], "n": 3,
+                                                        "ok": True, "speed": 1.25}

@@ -16,7 +16,6 @@ complete one; an interrupted worker leaves only staging folders, removed by the 
 from __future__ import annotations
 
 import hashlib
-import json
 import os
 import shutil
 import time
@@ -26,7 +25,7 @@ from pathlib import Path
 
 from gaitdyn.batch import adapter
 from gaitdyn.batch.sources import TrialSource
-from gaitdyn.io import OUTPUT_MARK, OutputError, output_dir
+from gaitdyn.io import OUTPUT_MARK, OutputError, json_text, output_dir
 
 CHECKSUM = "input.sha256"
 CYCLES = "cycles.parquet"
@@ -129,7 +128,7 @@ def process_trial(source: TrialSource, out: str | Path, options, plots: bool = T
             adapter.write_result(result, tmp, plots)
             curves = adapter.curves(result)  # once for both tables
             pq.write_table(trial_table(result, curves), tmp / CYCLES)
-            (tmp / SUMMARY).write_text(json.dumps(trial_summary(result, curves), indent=2) + "\n")
+            (tmp / SUMMARY).write_text(json_text(trial_summary(result, curves), indent=2) + "\n")
             (tmp / CHECKSUM).write_text(f"{checksum}  {source.path.name}\n")
         _install(staging, out / source.trial)
     except Exception as exc:  # a bad trial is a row of failures.csv, not the end of the batch

@@ -15,28 +15,17 @@ Written into a folder (the caller makes it atomic with :func:`gaitdyn.io.output_
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
+
+from gaitdyn.io import json_text
 
 RATE = 100.0
 
 
 def _csv(path: Path, header, columns) -> None:
     np.savetxt(path, np.column_stack(columns), delimiter=",", header=",".join(header), comments="", fmt="%.10g")
-
-
-def _json_ready(value):
-    """``value`` with every non-finite float as None: JSON has no NaN, and a figure that does not
-    exist (the second vGRF peak of a single-peaked curve) is null."""
-    if isinstance(value, dict):
-        return {k: _json_ready(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_ready(v) for v in value]
-    if isinstance(value, (float, np.floating)) and not np.isfinite(value):
-        return None
-    return value
 
 
 def write_solution(sol, folder, *, n_strides: int = 2, figures: dict | None = None) -> list[Path]:
@@ -63,7 +52,6 @@ def write_solution(sol, folder, *, n_strides: int = 2, figures: dict | None = No
                    ("angles_deg", "moment_curves", "reference_deg")}
         summary["solver"] = sol.stats
         summary["kind"] = sol.kind
-        text = json.dumps(_json_ready(summary), indent=2, default=float, allow_nan=False)
-        (folder / "summary.json").write_text(text + "\n")
+        (folder / "summary.json").write_text(json_text(summary, indent=2) + "\n")
         paths.append(folder / "summary.json")
     return paths
