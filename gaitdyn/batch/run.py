@@ -322,9 +322,9 @@ def _run(client, todo, out, options, plots, progress, say, report, read: dict) -
     if importlib.util.find_spec("bokeh") and "dashboard" in client.scheduler_info().get("services", {}):
         say(f"Dask dashboard: {client.dashboard_link}")
     # held until the end, or Dask would forget them; what becomes of them does not matter
-    warm = [client.submit(load_plotting, workers=[w], pure=False, priority=1)
-            for w in client.scheduler_info()["workers"]]
-    size = chunk_size(len(todo), len(client.scheduler_info()["workers"]))
+    workers = list(client.scheduler_info()["workers"])
+    warm = [client.submit(load_plotting, workers=[w], pure=False, priority=1) for w in workers]
+    size = chunk_size(len(todo), len(workers))
     chunks = [todo[i:i + size] for i in range(0, len(todo), size)]
     futures = client.map(process_trials, chunks, out=out.resolve(), options=options, plots=plots, pure=False)
     sources = {f.key: chunk for f, chunk in zip(futures, chunks, strict=True)}
