@@ -229,6 +229,31 @@ def test_a_chunk_rerun_keeps_the_trials_it_finished_and_runs_the_rest(tmp_path, 
     assert not finished(trials[1], out, options, True)  # another setting (plots) is not this result
 
 
+def test_a_result_of_other_settings_is_redone_and_its_input_hashed_once(tmp_path, synthetic_files, monkeypatch):
+    """Reprocessing a trial whose settings changed: ``finished`` says no from settings.json alone,
+    without reading the input, and the trial's processing hashes it once (it was three times)."""
+    import shutil
+
+    import gaitdyn.batch.trial as bt
+    from gaitdyn.batch.adapter import options_from
+
+    (tmp_path / "in" / "a").mkdir(parents=True)
+    shutil.copyfile(synthetic_files["c3d"], tmp_path / "in" / "a" / "walk.c3d")
+    trials = collect_trials([tmp_path / "in"])
+    out = tmp_path / "out"
+    (out / bt.STAGING).mkdir(parents=True)
+    assert bt.process_trial(trials[0], out, options_from(), plots=False).error is None
+    hashed = []
+    real = bt.sha256
+    monkeypatch.setattr(bt, "sha256", lambda path: hashed.append(path) or real(path))
+    other = options_from().replace(cutoff=8.0)
+    assert not bt.finished(trials[0], out, other, False) and hashed == []
+    assert [o.error for o in bt.process_trials(trials, out, other, plots=False)] == [None]
+    assert hashed == [trials[0].path]
+    assert bt.finished(trials[0], out, other, False) and not bt.finished(trials[0], out, options_from(), False)
+    assert (out / trials[0].trial / bt.CHECKSUM).read_text().split()[0] == real(trials[0].path)
+
+
 def test_json_text_writes_what_does_not_exist_as_null():
     """A trial's summary.json and simulate's: NaN and infinities (numpy's too) become null, which any
     JSON reader takes (Python's json.dumps would write a bare NaN); other numbers stay numbers."""

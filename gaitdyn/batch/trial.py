@@ -61,20 +61,19 @@ def sha256(path: str | Path) -> str:
     return h.hexdigest()
 
 
-def is_done(folder: Path, options, source: TrialSource, plots: bool, checksum: str) -> bool:
-    """Whether ``folder`` is a complete result of these options for an input with this checksum."""
+def finished(source: TrialSource, out: str | Path, options, plots: bool) -> bool:
+    """Whether ``out`` holds a complete result of ``source`` for these options and this input.
+
+    The cheap checks first (the folder's files, its ``settings.json``), the input's checksum last:
+    a trial with no result, or one computed with other settings, is not hashed here.
+    """
+    folder = Path(out) / source.trial
     try:
         return ((folder / OUTPUT_MARK).is_file() and (folder / CYCLES).is_file() and (folder / SUMMARY).is_file()
-                and (folder / CHECKSUM).read_text().split()[0] == checksum
-                and adapter.same_settings(folder, options, source, plots))
+                and adapter.same_settings(folder, options, source, plots)
+                and (folder / CHECKSUM).read_text().split()[0] == sha256(source.path))
     except (OSError, IndexError):
         return False
-
-
-def finished(source: TrialSource, out: str | Path, options, plots: bool) -> bool:
-    """Whether ``out`` holds a complete result of ``source`` for these options (:func:`is_done`)."""
-    folder = Path(out) / source.trial
-    return folder.is_dir() and is_done(folder, options, source, plots, sha256(source.path))
 
 
 def _install(staging: Path, final: Path) -> None:
