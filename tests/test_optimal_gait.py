@@ -113,6 +113,28 @@ def test_fore_aft_force_brakes_then_propels_with_one_zero_crossing(figures):
     assert figures["fore_aft_zero_crossings"] == 1
 
 
+@pytest.mark.xfail(strict=True, reason="measured: -0.72 N m/kg at 11 % (the band's floor there -0.27): the load "
+                   "reaches 1.1 BW by 8 % while the forefoot is still off the ground (it lands at 12.8 %; Winter's "
+                   "foot is flat from 14 %), on the heel point, which lies 6 cm behind the ankle with the sole flat; "
+                   "a third contact point on the heel pad gave -0.54 to -0.67 (40 nodes)")
+def test_the_ankle_dorsiflexor_moment_of_the_loading_response_is_in_the_normative_band(figures):
+    """The ankle moment over 0-15 % of the cycle no more dorsiflexor than the mean - 2 SD of
+    Schwartz et al. (2008, the band gaitdyn's plots draw; independent of Winter's tracked angles):
+    normal loading responses have a brief dorsiflexor moment of about -0.1 N m/kg (Winter 2009)."""
+    from gaitdyn.viz.normative import shipped
+    from gaitdyn.viz.plots import read_normative
+
+    band_pct, mean, sd = read_normative(shipped()["ankle plantarflexion"][0])
+    pct = np.asarray(figures["percent"])
+    early = pct <= 15.0
+    ankle = np.asarray(figures["moment_curves"]["ankle_plantarflexion"])[early]
+    floor = np.interp(pct[early], band_pct, mean - 2 * sd)
+    worst = np.argmin(ankle - floor)
+    print(f"\nankle moment in 0-15 %: {ankle.min():.2f} N m/kg; worst against the band at {pct[early][worst]:.1f} %: "
+          f"{ankle[worst]:.2f} against a floor of {floor[worst]:.2f}")
+    assert np.all(ankle >= floor)
+
+
 def test_the_forefoot_lands_in_the_loading_response_and_the_heel_rises_in_terminal_stance(tracking):
     """Foot flat and heel off at normal times (Perry & Burnfield 2010: forefoot contact at about 8 %
     of the stride, heel rise at 30-40 %): the right forefoot carries 5 % of body weight by 15 % of
