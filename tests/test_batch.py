@@ -242,9 +242,9 @@ def test_killed_worker_then_rerun(lab, cluster):
     batch = subprocess.Popen(cmd, env=cluster["env"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 240
-        while not list(out.glob(f"*/*/{OUTPUT_MARK}")) and time.monotonic() < deadline and batch.poll() is None:
+        while not list(out.glob(f"p*/walk_*/{OUTPUT_MARK}")) and time.monotonic() < deadline and batch.poll() is None:
             time.sleep(0.05)
-        done_before_kill = len(list(out.glob(f"*/*/{OUTPUT_MARK}")))
+        done_before_kill = len(list(out.glob(f"p*/walk_*/{OUTPUT_MARK}")))
         victim = cluster["workers"][0]
         victim.send_signal(signal.SIGKILL)
         victim.wait()
@@ -267,3 +267,42 @@ def test_killed_worker_then_rerun(lab, cluster):
     long = pq.read_table(out / "cycles.parquet").to_pydict()
     keys = list(zip(long["trial"], long["side"], long["cycle"], long["variable"], long["percent"], strict=True))
     assert len(keys) == len(set(keys)) and set(long["trial"]) == set(lab["origin"])
+
+
+def test_an_interrupted_batch_counts_the_trials_its_chunks_in_flight_installed(lab, tmp_path):
+    """Ctrl-C during a batch of 80 trials (chunks of four on two workers): the line "interrupted:
+    N trial(s) done" counts every trial whose folder is complete, including those of chunks that had
+    not returned (it counted returned chunks only, and said 0 with folders on disk); the rerun
+    processes exactly the others."""
+    import re
+
+    n = 80
+    for i in range(n):
+        (tmp_path / "in" / f"s{i:02d}").mkdir(parents=True)
+        shutil.copyfile(lab["distinct"]["tall"], tmp_path / "in" / f"s{i:02d}" / "walk.c3d")
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "gaitdyn.cli", "batch", str(tmp_path / "in"), "-o", str(out), "--no-plots",
+           "--workers", "2", "--no-progress"]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    batch = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 240
+        while not list(out.glob(f"s*/walk/{OUTPUT_MARK}")) and time.monotonic() < deadline and batch.poll() is None:
+            time.sleep(0.01)
+        at_signal = len(list(out.glob(f"s*/walk/{OUTPUT_MARK}")))
+        batch.send_signal(signal.SIGINT)
+        stdout, stderr = batch.communicate(timeout=120)
+    finally:
+        if batch.poll() is None:
+            batch.kill()
+    assert batch.returncode == 130, stderr
+    assert 1 <= at_signal < n, "the batch was not interrupted mid-way"
+    at_end = len(list(out.glob(f"s*/walk/{OUTPUT_MARK}")))
+    said = re.search(r"interrupted: (\d+) trial\(s\) done, (\d+) not finished", stdout + stderr)
+    assert said, stdout + stderr
+    done, left = int(said[1]), int(said[2])
+    print(f"\nfolders at the signal {at_signal}, said done {done} and {left} not finished, folders at exit {at_end}")
+    assert at_signal <= done <= at_end and done + left == n, stdout + stderr
+    rerun = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+    assert rerun.returncode == 0, rerun.stderr
+    assert f"{n} trial(s): {n - at_end} processed, {at_end} skipped" in rerun.stdout

@@ -330,9 +330,11 @@ def _run(client, todo, out, options, plots, progress, say, report, read: dict) -
     sources = {f.key: chunk for f, chunk in zip(futures, chunks, strict=True)}
     bar = _progress(len(todo), progress)
     done = failed = 0
+    returned = set()
     try:
         for fut in as_completed(futures):
             chunk = sources[fut.key]
+            returned.add(fut.key)
             try:
                 outcomes = fut.result()
             except Exception as exc:  # the worker died on it (KilledWorker) or the cluster lost it
@@ -350,6 +352,9 @@ def _run(client, todo, out, options, plots, progress, say, report, read: dict) -
     except KeyboardInterrupt:
         client.cancel(futures + warm)
         bar.close()
-        say(f"interrupted: {done} trial(s) done, {len(todo) - done - failed} not finished (rerun to resume)")
+        # a chunk in flight may have installed some of its trials: they are done, and a rerun skips them
+        late = sum(finished(t, out, options, plots) for f in futures if f.key not in returned for t in sources[f.key])
+        say(f"interrupted: {done + late} trial(s) done, {len(todo) - done - failed - late} not finished "
+            "(rerun to resume)")
         raise
     bar.close()
