@@ -3,9 +3,10 @@
 counts, wall and CPU times, and the main figures of each solution.
 
 Run: ``.venv/bin/python pipelines/bench_optimal.py [--skip-predictive]``. Goals on a 2-core machine:
-tracking < 30 s, predictive < 2 min; the tracking goal was set for one 40-node solve, and the
-gait is now solved on 40 nodes and then refined to 160 (``solve_tracking``'s default, about a
-minute in all); the predictive one on 40 nodes. Anchors: a torque-driven 5-link walker with a
+tracking < 30 s, predictive < 2 min. The tracking gait is solved on 40 nodes and then refined
+to 160 (``solve_tracking``'s default), the predictive one on 40 nodes; the Hessian of each
+problem is assembled from one node's (:mod:`gaitdyn.optimal.lagrangian`), which took the tracking
+solve from 45 s to 20 s. Anchors: a torque-driven 5-link walker with a
 pinned stance foot solves in CasADi in < 5 s (tomvanwouwe1992/2D-gait-simulations); opty's
 torque-driven gait2d example and OpenSim Moco's 2-D walking example take minutes.
 """

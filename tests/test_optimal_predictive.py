@@ -55,17 +55,17 @@ def test_gait_figures_count_the_vgrf_peaks_that_find_peaks_finds(predicted):
     assert np.allclose(sorted(reported), sorted(stance[peaks]), atol=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="measured: one peak, 1.16 BW at 35 % of stance, then a decline without a "
-                   "second rise (gait_figures reported its second half's largest value, 1.03 BW, as a second peak "
-                   "before this stop)")
+@pytest.mark.xfail(strict=True, reason="measured: one peak, 1.15 BW at 34 % of stance, then a decline without a "
+                   "second rise (gait_figures reported its second half's largest value as a second peak before "
+                   "stop 18)")
 def test_the_vertical_grf_has_two_peaks(predicted):
     """Issue 14 at 1.3 m/s: the right foot's vertical GRF has two peaks in stance."""
     assert len(_peaks(_stance_vgrf(predicted))) == 2
 
 
-@pytest.mark.xfail(strict=True, reason="measured 6.65 deg: the predictive gait is solved on 40 nodes (h = 14 ms), "
+@pytest.mark.xfail(strict=True, reason="measured 5.06 deg: the predictive gait is solved on 40 nodes (h = 14 ms), "
                    "which do not resolve the contact; refined to 160 nodes from that solution, IPOPT stops at "
-                   "Solved_To_Acceptable_Level after 327 iterations, which the solver refuses")
+                   "Infeasible_Problem_Detected after 107 iterations")
 def test_aba_forward_simulation_follows_the_predicted_gait_for_0_2_s(predicted):
     assert forward_simulation(predicted, 0.2)["max_angle_error_deg"] < 1.0
 

@@ -16,11 +16,15 @@ The problem
 root segment within :data:`ROOT_TILT` of upright.
 
 The solver is IPOPT with MUMPS through :class:`casadi.Opti`, the whole graph expanded to SX, with
-the adaptive barrier parameter chosen by Mehrotra's probing heuristic. IPOPT's default oracle (the
-quality function) took 253-365 iterations on the tracking problem, most of each iteration's time,
-and the count and the local optimum reached changed with the BLAS thread count; probing takes 119
-with either thread count, to the same point (``pipelines/bench_optimal.py``). The monotone
-strategy takes 107, to an optimum whose fore-aft force crosses zero three times in stance.
+the adaptive barrier parameter chosen by Mehrotra's probing heuristic. The Hessian of the
+Lagrangian is assembled from one node's derivatives (:mod:`gaitdyn.optimal.lagrangian`): the
+same matrix as CasADi's own, which took 16.5 s to build on 160 nodes, against 0.6 s.
+
+IPOPT's default oracle (the quality function) took 253-365 iterations on the tracking problem,
+most of each iteration's time, and the count and the local optimum reached changed with the BLAS
+thread count; probing takes 119 with either thread count, to the same point
+(``pipelines/bench_optimal.py``). The monotone strategy takes 107, to an optimum whose fore-aft
+force crosses zero three times in stance.
 
 Examples
 --------
@@ -41,6 +45,7 @@ import numpy as np
 from gaitdyn.errors import ConvergenceError, ModelError
 from gaitdyn.optimal.casadi_dynamics import PlanarTree
 from gaitdyn.optimal.contact import ContactModel, contact_frames
+from gaitdyn.optimal.lagrangian import lagrangian_hessian
 
 #: Largest tilt of the root segment from upright, rad.
 ROOT_TILT = np.radians(30.0)
@@ -71,6 +76,8 @@ class HalfStride:
         ``(s, sd, sdd) -> (root_residual (3), tau (n_joints), forces (2 * points), points (2 * points),
         slip)``: N, N m, N (Fx, Fy per contact frame), m (x, y per contact frame) and
         ``sum Fy xd^2`` (N m^2/s^2) of the contact points.
+    stacked : casadi.Function
+        The same as one input ``z = (s, sd, sdd)`` and one output, the five stacked; ``sizes`` their lengths.
     mirror : numpy.ndarray, shape (ns, ns)
         Permutation that swaps the left and right joints of ``s``.
     """
@@ -109,9 +116,12 @@ class HalfStride:
             points.append(p)
             slips.append(fy * pd[0] ** 2)
         tau = self.tree.inverse_dynamics(s, sd, sdd) - gen
-        return ca.Function("node", [s, sd, sdd], [tau[:3], tau[3:], ca.vertcat(*forces), ca.vertcat(*points),
-                                                  ca.sum1(ca.vertcat(*slips))],
-                           ["s", "sd", "sdd"], ["residual", "tau", "forces", "points", "slip"])
+        outputs = [tau[:3], tau[3:], ca.vertcat(*forces), ca.vertcat(*points), ca.sum1(ca.vertcat(*slips))]
+        z = ca.vertcat(s, sd, sdd)
+        self.stacked = ca.Function("node_stacked", [z], [ca.vertcat(*outputs)], ["z"], ["y"])
+        self.sizes = [o.shape[0] for o in outputs]
+        return ca.Function("node", [s, sd, sdd], outputs, ["s", "sd", "sdd"],
+                           ["residual", "tau", "forces", "points", "slip"])
 
     def evaluate(self, s, sd, sdd):
         """The node function on arrays of nodes (rows), as numpy arrays with nodes on the first axis."""
@@ -132,9 +142,12 @@ class Collocation:
 
     Attributes
     ----------
-    S, SD, SDD : casadi.MX, shape (ns, N)
-        Decision variables; ``T`` the duration; ``residual``, ``tau``, ``forces``, ``points`` the
-        node function's outputs at every node (columns).
+    Z : casadi.MX, shape (3 ns, N)
+        The first decision variable: ``(s, sd, sdd)`` of every node (columns); ``S``, ``SD``,
+        ``SDD`` (shape (ns, N)) its three parts, ``T`` the duration.
+    Y : casadi.MX
+        :attr:`HalfStride.stacked` at every node (columns), and its parts ``residual``, ``tau``,
+        ``forces``, ``points`` and ``slip``.
     """
 
     def __init__(self, problem: HalfStride, speed: float, duration_bounds: tuple[float, float]):
@@ -145,11 +158,14 @@ class Collocation:
         ns, n = problem.ns, problem.n_nodes
         opti = ca.Opti()
         self.opti = opti
-        self.S, self.SD, self.SDD = opti.variable(ns, n), opti.variable(ns, n), opti.variable(ns, n)
+        # one variable for the nodes' (s, sd, sdd), node by node: :func:`lagrangian_hessian` needs them first
+        self.Z = opti.variable(3 * ns, n)
+        self.S, self.SD, self.SDD = self.Z[:ns, :], self.Z[ns:2 * ns, :], self.Z[2 * ns:, :]
         self.T = opti.variable()
         self.h = self.T / (n - 1)
-        out = problem.node.map(n)(self.S, self.SD, self.SDD)
-        self.residual, self.tau, self.forces, self.points, self.slip = out
+        self.Y = problem.stacked.map(n)(self.Z)
+        self.residual, self.tau, self.forces, self.points, self.slip = ca.vertsplit(
+            self.Y, list(np.cumsum([0, *problem.sizes])))
         S, SD, SDD, h = self.S, self.SD, self.SDD, self.h
         # the last node is the first one mirrored: its residual and bounds would repeat node 0's
         # constraints (linearly dependent, which IPOPT's step computation cannot take)
@@ -206,9 +222,7 @@ class Collocation:
 
     def set_guess(self, s, sd, sdd, duration):
         """Initial guess: arrays of shape (N, ns) and the duration (s)."""
-        self.opti.set_initial(self.S, np.asarray(s).T)
-        self.opti.set_initial(self.SD, np.asarray(sd).T)
-        self.opti.set_initial(self.SDD, np.asarray(sdd).T)
+        self.opti.set_initial(self.Z, np.vstack([np.asarray(s).T, np.asarray(sd).T, np.asarray(sdd).T]))
         self.opti.set_initial(self.T, duration)
 
     def solve(self, objective, *, verbose: bool = False, max_iter: int = 1000):
@@ -225,6 +239,7 @@ class Collocation:
                 "ipopt": {"print_level": 5 if verbose else 0, "sb": "yes", "max_iter": max_iter, "tol": 1e-8,
                           "constr_viol_tol": 1e-10, "linear_solver": "mumps", "mu_strategy": "adaptive",
                           "mu_oracle": "probing", "nlp_scaling_method": "gradient-based"}}
+        opts["hess_lag"] = lagrangian_hessian(opti, self.Z, self.problem.stacked, self.Y)
         opti.solver("ipopt", opts)
         t0 = time.perf_counter()
         try:
