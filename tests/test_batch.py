@@ -178,6 +178,22 @@ def test_embedded_cluster_listens_on_loopback_only():
     assert {addr.ip for addr in listening} == {"127.0.0.1"}
 
 
+def _worker_environ():
+    return {k: os.environ.get(k) for k in ("MALLOC_TRIM_THRESHOLD_", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")}
+
+
+def test_embedded_workers_keep_one_blas_thread_and_glibcs_adaptive_malloc(monkeypatch):
+    """Dask's default ``MALLOC_TRIM_THRESHOLD_=65536`` fixes glibc's mmap threshold (a trial 10 %
+    slower): the embedded workers start without it, and still with one BLAS/OpenMP thread each."""
+    from gaitdyn.batch.run import dask_client
+
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    with dask_client(workers=1) as client:
+        client.wait_for_workers(1)
+        (env,) = client.run(_worker_environ).values()
+    assert env == {"MALLOC_TRIM_THRESHOLD_": None, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

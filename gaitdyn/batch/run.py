@@ -77,10 +77,14 @@ class BatchReport:
 #: scheduler and nannies beside the client, on the cores the workers need: their periodic checks
 #: run at a few hertz instead of 10-50 (each worker's memory is still checked against its limit
 #: twice a second), and with equal workers that each take the next queued trial, work stealing
-#: has nothing to balance.
+#: has nothing to balance. Dask starts its workers with ``MALLOC_TRIM_THRESHOLD_=65536``, which
+#: also fixes glibc's mmap threshold at 128 kB (the threshold no longer adapts), so that every larger
+#: numpy array is mapped and unmapped afresh: a trial took 10 % longer with it in a plain process
+#: (0.078 -> 0.086 s, 30 trials each way, twice). The workers keep Dask's one-thread BLAS settings only.
 QUIET = {"distributed.admin.tick.interval": "1s", "distributed.admin.system-monitor.interval": "5s",
          "distributed.worker.memory.monitor-interval": "500ms", "distributed.scheduler.work-stealing": False,
-         "distributed.worker.profile.enabled": False}
+         "distributed.worker.profile.enabled": False,
+         "distributed.nanny.pre-spawn-environ": {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}}
 
 
 @contextmanager
