@@ -4,7 +4,7 @@ counts, wall and CPU times, and the main figures of each solution.
 
 Run: ``.venv/bin/python pipelines/bench_optimal.py [--skip-predictive]``. Goals on a 2-core machine:
 tracking < 30 s, predictive < 2 min. The tracking gait is solved on 40 nodes and then refined
-to 160 (``solve_tracking``'s default), the predictive one on 40 nodes; the Hessian of each
+to 160 (``solve_tracking``'s default), the predictive one to 80; the Hessian of each
 problem is assembled from one node's (:mod:`gaitdyn.optimal.lagrangian`), which took the tracking
 solve from 45 s to 20 s. Anchors: a torque-driven 5-link walker with a
 pinned stance foot solves in CasADi in < 5 s (tomvanwouwe1992/2D-gait-simulations); opty's
@@ -34,30 +34,35 @@ def _line(name, sol, cpu, figs):
             f"swing knee {figs['swing_knee_flexion_deg']:.0f} deg")
 
 
+def _coarse(sol, t0: float) -> str:
+    first = sol.stats["coarse"]
+    return (f" (after {first['iterations']} iterations, {first['solve_time_s']:.1f} s on {first['n_nodes']} nodes; "
+            f"{time.perf_counter() - t0:.1f} s wall in all, CPU: both, problems' construction included)")
+
+
 def main() -> None:
     params = segment_parameters(1.80, 72.6, "male")
     t0 = time.perf_counter()
-    problem = HalfStride(load(body7(params)).model, n_nodes=40)
-    print(f"problem built (CasADi node function, 40 nodes): {time.perf_counter() - t0:.2f} s")
+    HalfStride(load(body7(params)).model, n_nodes=160)
+    print(f"problem built (CasADi node function, 160 nodes): {time.perf_counter() - t0:.2f} s")
     reference = winter_reference(default_winter_path())
-    c0 = time.process_time()
+    c0, t0 = time.process_time(), time.perf_counter()
     sol = solve_tracking(params, 1.3, reference=reference)
     figs = gait_figures(sol, reference)
-    first = sol.stats["coarse"]
-    print(_line("tracking 1.3 m/s, 160 nodes", sol, time.process_time() - c0, figs)
-          + f" (after {first['iterations']} iterations, {first['solve_time_s']:.1f} s on {first['n_nodes']} nodes; "
-          f"CPU: both, problems' construction included); RMS hip/knee/ankle {figs['rms_deg']['hip']:.1f}/"
-          f"{figs['rms_deg']['knee']:.1f}/{figs['rms_deg']['ankle']:.1f} deg")
+    print(_line("tracking 1.3 m/s, 160 nodes", sol, time.process_time() - c0, figs) + _coarse(sol, t0)
+          + f"; RMS hip/knee/ankle {figs['rms_deg']['hip']:.1f}/{figs['rms_deg']['knee']:.1f}/"
+          f"{figs['rms_deg']['ankle']:.1f} deg")
     if "--skip-predictive" in sys.argv:
         return
     for speed in (1.0, 1.3, 1.6):
-        c0 = time.process_time()
+        c0, t0 = time.process_time(), time.perf_counter()
         try:
-            sol = solve_predictive(params, speed, problem=problem)
+            sol = solve_predictive(params, speed)
         except ConvergenceError as exc:
             print(f"predictive {speed} m/s: no gait ({exc}; {time.process_time() - c0:.1f} s CPU)")
             continue
-        print(_line(f"predictive {speed} m/s", sol, time.process_time() - c0, gait_figures(sol)))
+        print(_line(f"predictive {speed} m/s, 80 nodes", sol, time.process_time() - c0, gait_figures(sol))
+              + _coarse(sol, t0))
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """The predictive (minimum-effort) gait of gaitdyn.optimal at 1.3 m/s: what issue 14 asks of it.
 
-One solve of a 1.80 m, 72.6 kg male from the generic guess, no normative data (it needs no file
-from ``../shared``), shared by the module.
+One solve of a 1.80 m, 72.6 kg male from the generic guess (40 nodes, refined to 80), no
+normative data (it needs no file from ``../shared``), shared by the module.
 """
 
 import numpy as np
@@ -55,7 +55,7 @@ def test_gait_figures_count_the_vgrf_peaks_that_find_peaks_finds(predicted):
     assert np.allclose(sorted(reported), sorted(stance[peaks]), atol=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="measured: one peak, 1.15 BW at 34 % of stance, then a decline without a "
+@pytest.mark.xfail(strict=True, reason="measured: one peak, 1.14 BW at 34 % of stance, then a decline without a "
                    "second rise (gait_figures reported its second half's largest value as a second peak before "
                    "stop 18)")
 def test_the_vertical_grf_has_two_peaks(predicted):
@@ -63,11 +63,11 @@ def test_the_vertical_grf_has_two_peaks(predicted):
     assert len(_peaks(_stance_vgrf(predicted))) == 2
 
 
-@pytest.mark.xfail(strict=True, reason="measured 5.06 deg: the predictive gait is solved on 40 nodes (h = 14 ms), "
-                   "which do not resolve the contact; refined to 160 nodes from that solution, IPOPT stops at "
-                   "Infeasible_Problem_Detected after 107 iterations")
 def test_aba_forward_simulation_follows_the_predicted_gait_for_0_2_s(predicted):
-    assert forward_simulation(predicted, 0.2)["max_angle_error_deg"] < 1.0
+    """Issue 14's dynamic consistency: the gait refined to 80 nodes (on its 40 nodes: 5.1 deg)."""
+    error = forward_simulation(predicted, 0.2)["max_angle_error_deg"]
+    print(f"\nABA driven by the predicted torques: max angle error {error:.2f} deg over 0.2 s")
+    assert error < 1.0
 
 
 def test_the_summary_is_strict_json_with_null_for_the_missing_peak(predicted, tmp_path):

@@ -23,8 +23,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    "columns percent,hip_flexion_deg,knee_flexion_deg,ankle_dorsiflexion_deg[,trunk_deg] "
                    "(needs --stride-time); without --track: the predictive, minimum-effort gait")
     p.add_argument("--stride-time", type=float, help="target stride time, s (tracking; default scaled from Winter)")
-    p.add_argument("--nodes", type=int, help="collocation nodes per half stride (default: tracking 160, solved "
-                   "first on 40 and refined; predictive 40)")
+    p.add_argument("--nodes", type=int, help="collocation nodes per half stride (default: tracking 160, predictive 80; "
+                   "each solved first on 40 nodes and refined)")
     p.add_argument("--strides", type=int, default=2, help="strides written to the trajectory (default 2)")
     p.add_argument("-o", "--output", required=True, help="output folder (created or replaced)")
     return p

@@ -9,6 +9,12 @@ angles of +-0.3 rad, a swing knee flexing to 0.6 rad, the ankle at 0, the HAT up
 at the height that puts the lowest contact point on the ground and advancing so that the stance
 heel does not slide (which sets the guess's duration); the duration is free in 0.3-0.8 s.
 
+The gait is solved on 40 nodes from that guess, then on 80 from that solution (as the tracking
+gait is refined: :func:`~gaitdyn.optimal.tracking.refined_guess`). At 1.3 m/s an ABA forward
+simulation driven by the 40-node torques leaves the solution by 5.1° within 0.2 s, by 0.5° on
+80 nodes (80 iterations, 6 s more) and 0.16° on 120 (500 iterations, 63 s); refined to 160
+nodes, IPOPT reports the problem locally infeasible.
+
 Examples
 --------
 >>> from gaitdyn.anthropometry import segment_parameters
@@ -23,7 +29,7 @@ import numpy as np
 
 from gaitdyn.optimal.collocation import Collocation, HalfStride
 from gaitdyn.optimal.solution import WalkingSolution
-from gaitdyn.optimal.tracking import make_solution, pelvis_height
+from gaitdyn.optimal.tracking import make_solution, pelvis_height, refined_guess
 
 
 def generic_guess(problem: HalfStride, speed: float):
@@ -51,8 +57,9 @@ def generic_guess(problem: HalfStride, speed: float):
     return s, sd, sdd, duration
 
 
-def solve_predictive(params, speed: float, *, n_nodes: int = 40, torque_rate: float = 1.0, smoothness: float = 1.0,
-                     problem: HalfStride | None = None, verbose: bool = False) -> WalkingSolution:
+def solve_predictive(params, speed: float, *, n_nodes: int = 80, coarse: int | None = 40, torque_rate: float = 1.0,
+                     smoothness: float = 1.0, problem: HalfStride | None = None,
+                     verbose: bool = False) -> WalkingSolution:
     """Solve the minimum-effort gait of a ``body7`` subject at ``speed`` m/s (see the module docstring).
 
     Parameters
@@ -62,12 +69,21 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 40, torque_rate: fl
         m/s.
     n_nodes : int
         Collocation nodes of the half stride.
+    coarse : int, optional
+        Mesh refinement: first solved on ``coarse`` nodes from the generic guess, then on
+        ``n_nodes`` from that solution. ``None``, or not fewer than ``n_nodes``: one solve from the
+        generic guess.
     torque_rate, smoothness : float
         Weights of the torque-rate and contact-force-rate regularisers.
     problem : HalfStride, optional
-        A prebuilt problem of the same model (reuses its node function).
+        A prebuilt problem of the same model for the final mesh (reuses its node function).
     verbose : bool
         Print IPOPT's iterations.
+
+    Returns
+    -------
+    WalkingSolution
+        Its ``stats``: IPOPT's on the final mesh, and under ``"coarse"`` those of the first one.
     """
     from gaitdyn.models import body7, load
 
@@ -78,7 +94,15 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 40, torque_rate: fl
     bw = problem.weight
     effort = col.time_mean((col.tau / bw) ** 2)
     objective = effort + torque_rate * col.torque_rate() + smoothness * col.force_rate() + col.slipping()
-    s, sd, sdd, duration = generic_guess(problem, speed)
-    col.set_guess(s, sd, sdd, float(np.clip(duration, 0.31, 0.79)))
+    first = None
+    if coarse is not None and coarse < problem.n_nodes:
+        first = solve_predictive(params, speed, n_nodes=coarse, coarse=None, torque_rate=torque_rate,
+                                 smoothness=smoothness, verbose=verbose)
+        col.set_guess(*refined_guess(problem, first))
+    else:
+        s, sd, sdd, duration = generic_guess(problem, speed)
+        col.set_guess(s, sd, sdd, float(np.clip(duration, 0.31, 0.79)))
     values, stats = col.solve(objective, verbose=verbose)
+    if first is not None:
+        stats["coarse"] = {"n_nodes": coarse, **first.stats}
     return make_solution("predictive", urdf, col, values, stats)
