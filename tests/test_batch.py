@@ -183,8 +183,8 @@ def _worker_environ():
 
 
 def test_embedded_workers_keep_one_blas_thread_and_glibcs_adaptive_malloc(monkeypatch):
-    """Dask's default ``MALLOC_TRIM_THRESHOLD_=65536`` fixes glibc's mmap threshold (a trial 10 %
-    slower): the embedded workers start without it, and still with one BLAS/OpenMP thread each."""
+    """Dask's default ``MALLOC_TRIM_THRESHOLD_=65536`` fixes glibc's mmap threshold (2.5 times the
+    page faults per trial): the embedded workers start without it, and with one BLAS/OpenMP thread each."""
     from gaitdyn.batch.run import dask_client
 
     monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)

@@ -79,8 +79,9 @@ class BatchReport:
 #: twice a second), and with equal workers that each take the next queued trial, work stealing
 #: has nothing to balance. Dask starts its workers with ``MALLOC_TRIM_THRESHOLD_=65536``, which
 #: also fixes glibc's mmap threshold at 128 kB (the threshold no longer adapts), so that every larger
-#: numpy array is mapped and unmapped afresh: a trial took 10 % longer with it in a plain process
-#: (0.078 -> 0.086 s, 30 trials each way, twice). The workers keep Dask's one-thread BLAS settings only.
+#: numpy array is mapped and unmapped afresh: in a plain process a trial then takes 1,000-1,100
+#: minor page faults instead of 400-500, and 2-3 ms more system time of its 80-120 ms (30 trials,
+#: each way twice). The workers keep Dask's one-thread BLAS settings only.
 QUIET = {"distributed.admin.tick.interval": "1s", "distributed.admin.system-monitor.interval": "5s",
          "distributed.worker.memory.monitor-interval": "500ms", "distributed.scheduler.work-stealing": False,
          "distributed.worker.profile.enabled": False,
