@@ -99,9 +99,9 @@ class HalfStride:
         self.mirror = self.mirror[perm]
         self.lower = np.array(model.lowerPositionLimit[4:])
         self.upper = np.array(model.upperPositionLimit[4:])
-        self.node = self._node_function()
+        self.node, self.stacked, self.sizes = self._node_functions()
 
-    def _node_function(self) -> ca.Function:
+    def _node_functions(self) -> tuple[ca.Function, ca.Function, list[int]]:
         s, sd, sdd = ca.SX.sym("s", self.ns), ca.SX.sym("sd", self.ns), ca.SX.sym("sdd", self.ns)
         gen = ca.SX.zeros(self.ns)
         forces, points, slips = [], [], []
@@ -117,11 +117,10 @@ class HalfStride:
             slips.append(fy * pd[0] ** 2)
         tau = self.tree.inverse_dynamics(s, sd, sdd) - gen
         outputs = [tau[:3], tau[3:], ca.vertcat(*forces), ca.vertcat(*points), ca.sum1(ca.vertcat(*slips))]
-        z = ca.vertcat(s, sd, sdd)
-        self.stacked = ca.Function("node_stacked", [z], [ca.vertcat(*outputs)], ["z"], ["y"])
-        self.sizes = [o.shape[0] for o in outputs]
-        return ca.Function("node", [s, sd, sdd], outputs, ["s", "sd", "sdd"],
+        node = ca.Function("node", [s, sd, sdd], outputs, ["s", "sd", "sdd"],
                            ["residual", "tau", "forces", "points", "slip"])
+        stacked = ca.Function("node_stacked", [ca.vertcat(s, sd, sdd)], [ca.vertcat(*outputs)], ["z"], ["y"])
+        return node, stacked, [o.shape[0] for o in outputs]
 
     def evaluate(self, s, sd, sdd):
         """The node function on arrays of nodes (rows), as numpy arrays with nodes on the first axis."""
