@@ -4,6 +4,7 @@ One tracking solve (1.80 m, 72.6 kg male at 1.3 m/s, Winter's stride) is shared 
 """
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -191,6 +192,7 @@ def test_simulate_writes_the_solution(tmp_path, capsys, reference):
     text = capsys.readouterr().out
     assert code == 0
     assert "iter" in text and "objective" in text  # IPOPT's progress was printed
+    assert re.search(r"tracking gait: Solve_Succeeded in \d+ iterations on 40 nodes, [\d.]+ s;", text)
     names = {p.name for p in out.iterdir()}
     assert {"trajectory.npz", "torques.csv", "grf.csv", "angles.png", "moments.png", "grf.png", "replay.html",
             "summary.json"} <= names

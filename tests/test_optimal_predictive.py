@@ -84,3 +84,11 @@ def test_the_summary_is_strict_json_with_null_for_the_missing_peak(predicted, tm
     summary = json.loads((tmp_path / "summary.json").read_text(), parse_constant=refuse)
     assert summary["vgrf_peaks_bw"][1] is None and summary["vgrf_valley_bw"] is None
     assert summary["vgrf_peaks_bw"][0] > 1.0 and summary["kind"] == "predictive"
+
+
+def test_the_gait_is_solved_on_40_nodes_then_80_and_the_console_says_both(predicted):
+    from gaitdyn.commands.simulate import solve_summary
+
+    assert predicted.stats["coarse"]["n_nodes"] == 40 and predicted.problem.n_nodes == 80
+    assert predicted.stats["coarse"]["status"] == predicted.stats["status"] == "Solve_Succeeded"
+    assert " iterations on 40 and 80 nodes, " in solve_summary(predicted)

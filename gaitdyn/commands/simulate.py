@@ -75,8 +75,27 @@ def run(args) -> int:
         paths += plot_solution(sol, figs, tmp)
         write_html(tmp / "trajectory.npz", tmp / "replay.html")
         paths.append(tmp / "replay.html")
-    st = sol.stats
-    print(f"{sol.kind} gait: {st['status']} in {st['iterations']} iterations, {st['solve_time_s']:.1f} s; "
-          f"stride {sol.stride_length:.3f} m in {sol.stride_time:.3f} s; stance {figs['stance_percent']:.1f} %")
+    print(f"{sol.kind} gait: {solve_summary(sol)}; stride {sol.stride_length:.3f} m in {sol.stride_time:.3f} s; "
+          f"stance {figs['stance_percent']:.1f} %")
     print(f"wrote {', '.join(sorted(p.name for p in paths))} to {out}")
     return 0
+
+
+def solve_summary(sol) -> str:
+    """IPOPT's status, iterations, meshes and seconds of a solution, both solves of a refined one.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> sol = SimpleNamespace(stats={"status": "Solve_Succeeded", "iterations": 80, "solve_time_s": 5.2,
+    ...                              "coarse": {"n_nodes": 40, "iterations": 635, "solve_time_s": 20.4}},
+    ...                       problem=SimpleNamespace(n_nodes=80))
+    >>> solve_summary(sol)
+    'Solve_Succeeded in 635 + 80 iterations on 40 and 80 nodes, 25.6 s'
+    """
+    st, first = sol.stats, sol.stats.get("coarse")
+    if first is None:
+        return (f"{st['status']} in {st['iterations']} iterations on {sol.problem.n_nodes} nodes, "
+                f"{st['solve_time_s']:.1f} s")
+    return (f"{st['status']} in {first['iterations']} + {st['iterations']} iterations on {first['n_nodes']} and "
+            f"{sol.problem.n_nodes} nodes, {first['solve_time_s'] + st['solve_time_s']:.1f} s")
