@@ -53,7 +53,9 @@ def lagrangian_hessian(opti: ca.Opti, Z: ca.MX, node: ca.Function, Y: ca.MX) -> 
     node : casadi.Function
         SX function ``z (nz) -> y (ny)``, one input and one output.
     Y : casadi.MX, shape (ny, N)
-        ``node.map(N)(Z)``: the only place where ``opti``'s objective and constraints use ``node``.
+        ``node.map(N)(Z)``, the outputs that ``opti``'s objective and constraints use. Any other use
+        of ``node`` in them is differentiated with the rest of the problem: the Hessian stays exact,
+        its construction as slow as CasADi's own.
 
     Returns
     -------
