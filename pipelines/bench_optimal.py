@@ -17,39 +17,28 @@ import sys
 import time
 
 from gaitdyn.anthropometry import segment_parameters
+from gaitdyn.commands.simulate import solve_summary
 from gaitdyn.errors import ConvergenceError
-from gaitdyn.models import body7, load
-from gaitdyn.optimal.collocation import HalfStride
 from gaitdyn.optimal.figures import gait_figures
 from gaitdyn.optimal.predictive import solve_predictive
 from gaitdyn.optimal.tracking import default_winter_path, solve_tracking, winter_reference
 
 
-def _line(name, sol, cpu, figs):
-    st = sol.stats
+def _line(name, sol, wall, cpu, figs):
     p1, p2 = figs["vgrf_peaks_bw"]
-    return (f"{name}: {st['status']}, {st['iterations']} iterations, {st['solve_time_s']:.1f} s wall "
-            f"({cpu:.1f} s CPU); stride {sol.stride_length:.3f} m / {sol.stride_time:.3f} s, stance "
+    return (f"{name}: {solve_summary(sol)} ({wall:.1f} s wall in all, {cpu:.1f} s CPU, problems' construction "
+            f"included); stride {sol.stride_length:.3f} m / {sol.stride_time:.3f} s, stance "
             f"{figs['stance_percent']:.1f} %, vGRF peaks {p1:.2f}/{p2:.2f} BW, "
             f"swing knee {figs['swing_knee_flexion_deg']:.0f} deg")
 
 
-def _coarse(sol, t0: float) -> str:
-    first = sol.stats["coarse"]
-    return (f" (after {first['iterations']} iterations, {first['solve_time_s']:.1f} s on {first['n_nodes']} nodes; "
-            f"{time.perf_counter() - t0:.1f} s wall in all, CPU: both, problems' construction included)")
-
-
 def main() -> None:
     params = segment_parameters(1.80, 72.6, "male")
-    t0 = time.perf_counter()
-    HalfStride(load(body7(params)).model, n_nodes=160)
-    print(f"problem built (CasADi node function, 160 nodes): {time.perf_counter() - t0:.2f} s")
     reference = winter_reference(default_winter_path())
     c0, t0 = time.process_time(), time.perf_counter()
     sol = solve_tracking(params, 1.3, reference=reference)
     figs = gait_figures(sol, reference)
-    print(_line("tracking 1.3 m/s, 160 nodes", sol, time.process_time() - c0, figs) + _coarse(sol, t0)
+    print(_line("tracking 1.3 m/s", sol, time.perf_counter() - t0, time.process_time() - c0, figs)
           + f"; RMS hip/knee/ankle {figs['rms_deg']['hip']:.1f}/{figs['rms_deg']['knee']:.1f}/"
           f"{figs['rms_deg']['ankle']:.1f} deg")
     if "--skip-predictive" in sys.argv:
@@ -61,8 +50,8 @@ def main() -> None:
         except ConvergenceError as exc:
             print(f"predictive {speed} m/s: no gait ({exc}; {time.process_time() - c0:.1f} s CPU)")
             continue
-        print(_line(f"predictive {speed} m/s, 80 nodes", sol, time.process_time() - c0, gait_figures(sol))
-              + _coarse(sol, t0))
+        print(_line(f"predictive {speed} m/s", sol, time.perf_counter() - t0, time.process_time() - c0,
+                    gait_figures(sol)))
 
 
 if __name__ == "__main__":

@@ -13,7 +13,7 @@ the problem (costs on the outputs, the collocation equations, symmetry, bounds) 
 
 where every term is either ``Phi``'s own (a small graph) or one node function's Jacobian and
 Hessian, evaluated at every node through :meth:`casadi.Function.map`. It is the same matrix, to
-rounding, that CasADi would build: ``tests/test_optimal_dynamics.py`` compares the two.
+rounding, that CasADi would build: ``tests/test_optimal_lagrangian.py`` compares the two.
 
 Examples
 --------
@@ -75,7 +75,7 @@ def lagrangian_hessian(opti: ca.Opti, Z: ca.MX, node: ca.Function, Y: ca.MX) -> 
     y = ca.MX.sym("y", ny, n)
     f, g = ca.graph_substitute([opti.f, opti.g], [Y], [y])
     phi = ca.Function("phi", [x, ca.vec(y), p, lam_f, lam_g], [lam_f * f + ca.dot(lam_g, g)]).expand()
-    xs, ys = ca.SX.sym("x", x.shape[0]), ca.SX.sym("y", ny * n)
+    xs, ys = ca.SX.sym("x", nx), ca.SX.sym("y", ny * n)
     ps, lfs, lgs = ca.SX.sym("p", p.shape[0]), ca.SX.sym("lam_f"), ca.SX.sym("lam_g", lam_g.shape[0])
     value = phi(xs, ys, ps, lfs, lgs)
     grad_y = ca.gradient(value, ys)

@@ -10,7 +10,7 @@ at the height that puts the lowest contact point on the ground and advancing so 
 heel does not slide (which sets the guess's duration); the duration is free in 0.3-0.8 s.
 
 The gait is solved on 40 nodes from that guess, then on 80 from that solution (as the tracking
-gait is refined: :func:`~gaitdyn.optimal.tracking.refined_guess`). At 1.3 m/s an ABA forward
+gait is refined: :func:`~gaitdyn.optimal.tracking.solve_from`). At 1.3 m/s an ABA forward
 simulation driven by the 40-node torques leaves the solution by 5.1° within 0.2 s, by 0.5° on
 80 nodes (80 iterations, 6 s more) and 0.16° on 120 (500 iterations, 63 s); refined to 160
 nodes, IPOPT reports the problem locally infeasible.
@@ -29,7 +29,7 @@ import numpy as np
 
 from gaitdyn.optimal.collocation import Collocation, HalfStride
 from gaitdyn.optimal.solution import WalkingSolution
-from gaitdyn.optimal.tracking import make_solution, pelvis_height, refined_guess
+from gaitdyn.optimal.tracking import make_solution, pelvis_height, solve_from
 
 
 def generic_guess(problem: HalfStride, speed: float):
@@ -94,15 +94,12 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 80, coarse: int | N
     bw = problem.weight
     effort = col.time_mean((col.tau / bw) ** 2)
     objective = effort + torque_rate * col.torque_rate() + smoothness * col.force_rate() + col.slipping()
-    first = None
+    first, guess = None, None
     if coarse is not None and coarse < problem.n_nodes:
         first = solve_predictive(params, speed, n_nodes=coarse, coarse=None, torque_rate=torque_rate,
                                  smoothness=smoothness, verbose=verbose)
-        col.set_guess(*refined_guess(problem, first))
     else:
         s, sd, sdd, duration = generic_guess(problem, speed)
-        col.set_guess(s, sd, sdd, float(np.clip(duration, 0.31, 0.79)))
-    values, stats = col.solve(objective, verbose=verbose)
-    if first is not None:
-        stats["coarse"] = {"n_nodes": coarse, **first.stats}
+        guess = (s, sd, sdd, float(np.clip(duration, 0.31, 0.79)))
+    values, stats = solve_from(col, objective, guess, first, verbose=verbose)
     return make_solution("predictive", urdf, col, values, stats)

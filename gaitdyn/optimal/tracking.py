@@ -244,6 +244,18 @@ def refined_guess(problem: HalfStride, coarse: WalkingSolution):
     return half.s[:n], half.sd[:n], half.sdd[:n], coarse.duration
 
 
+def solve_from(col: Collocation, objective, guess, coarse: WalkingSolution | None, *, verbose: bool = False):
+    """Solve ``col`` from ``guess``, or from a coarser mesh's solution when one is given (:func:`refined_guess`).
+
+    Returns IPOPT's ``(values, stats)``; a refined solve's stats hold the coarse one's under ``"coarse"``.
+    """
+    col.set_guess(*(guess if coarse is None else refined_guess(col.problem, coarse)))
+    values, stats = col.solve(objective, verbose=verbose)
+    if coarse is not None:
+        stats["coarse"] = {"n_nodes": coarse.problem.n_nodes, **coarse.stats}
+    return values, stats
+
+
 def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolution:
     """A :class:`WalkingSolution` from a solved :class:`Collocation`'s values and stats."""
     S, SD, SDD = (np.asarray(values[k]).T for k in ("S", "SD", "SDD"))
@@ -326,17 +338,12 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
         first = solve_tracking(params, speed, reference=reference, stride_time=stride_time, n_nodes=coarse,
                                coarse=None, effort=effort, smoothness=smoothness, support=support,
                                torque_rate=torque_rate, verbose=verbose)
-        col.set_guess(*refined_guess(problem, first))
-    else:
-        col.set_guess(*guess)
     objective = track + height + effort * work + smoothness * col.force_rate() + col.slipping()
     if support:
         objective += support * double_support(col, reference.stance - 0.5)
     if torque_rate:
         objective += torque_rate * col.torque_rate()
-    values, stats = col.solve(objective, verbose=verbose)
-    if first is not None:
-        stats["coarse"] = {"n_nodes": coarse, **first.stats}
+    values, stats = solve_from(col, objective, guess, first, verbose=verbose)
     return make_solution("tracking", urdf, col, values, stats)
 
 
