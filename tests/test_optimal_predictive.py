@@ -92,3 +92,26 @@ def test_the_gait_is_solved_on_40_nodes_then_80_and_the_console_says_both(predic
     assert predicted.stats["coarse"]["n_nodes"] == 40 and predicted.problem.n_nodes == 80
     assert predicted.stats["coarse"]["status"] == predicted.stats["status"] == "Solve_Succeeded"
     assert " iterations on 40 and 80 nodes, " in solve_summary(predicted)
+
+
+def test_the_grf_plot_is_labelled_in_the_body_weights_it_draws(predicted, tmp_path, monkeypatch):
+    """grf.png of a solution: the curves are the figures' body weights, and the axes say BW (they
+    said N); the angles' title mentions a tracked reference only where there is one."""
+    import gaitdyn.viz.solution_plots as sp
+
+    drawn = {}
+
+    def keep(plot):
+        def wrapper(*args, **kwargs):
+            drawn[plot.__name__] = fig = plot(*args, **kwargs)
+            return fig
+        return wrapper
+
+    monkeypatch.setattr(sp, "plot_grf", keep(sp.plot_grf))
+    monkeypatch.setattr(sp, "plot_joint_angles", keep(sp.plot_joint_angles))
+    figures = gait_figures(predicted)
+    sp.plot_solution(predicted, figures, tmp_path)
+    fore_aft, vertical = drawn["plot_grf"].axes[:2]
+    assert "(BW)" in vertical.get_ylabel() and "(BW)" in fore_aft.get_ylabel()
+    assert np.nanmax(vertical.lines[0].get_ydata()) == pytest.approx(np.max(figures["vgrf_bw"]), rel=1e-12)
+    assert "tracked" not in drawn["plot_joint_angles"].get_suptitle()
