@@ -106,16 +106,15 @@ def test_tracking_gait_figures_within_the_normative_ranges(figures):
     assert 0.1 <= figures["braking_bw"] <= 0.3 and 0.1 <= figures["propulsion_bw"] <= 0.3
 
 
-@pytest.mark.xfail(strict=True, reason="measured: 2 zero crossings (1 % BW floor): a propulsive blip of 3 % BW for "
-                   "about 8 ms at heel touchdown, the heel landing with its forward velocity spent and sliding back "
-                   "at up to 2 cm/s as it loads (Winter's heel marker moves forward at 0.3-0.4 m/s at heel strike); "
-                   "the 40-node solution had one, its mesh too coarse to show the blip")
 def test_fore_aft_force_brakes_then_propels_with_one_zero_crossing(figures):
+    """Braking, then propulsion (1 % BW floor). Without the heel points' braking constraint
+    (``heel_brakes=False``) the heel lands with its forward velocity spent and slides back as it
+    loads: a propulsive blip of 3 % BW for about 8 ms at touchdown, 2 zero crossings."""
     assert figures["fore_aft_zero_crossings"] == 1
 
 
 @pytest.mark.xfail(strict=True, reason="measured: -0.72 N m/kg at 11 % (the band's floor there -0.27): the load "
-                   "reaches 1.1 BW by 8 % while the forefoot is still off the ground (it lands at 12.8 %; Winter's "
+                   "reaches 1.1 BW by 8 % while the forefoot is still off the ground (it lands at 13.0 %; Winter's "
                    "foot is flat from 14 %), on the heel point, which lies 6 cm behind the ankle with the sole flat; "
                    "a third contact point on the heel pad gave -0.54 to -0.67 (40 nodes)")
 def test_the_ankle_dorsiflexor_moment_of_the_loading_response_is_in_the_normative_band(figures):

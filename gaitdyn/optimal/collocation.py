@@ -44,7 +44,7 @@ import numpy as np
 
 from gaitdyn.errors import ConvergenceError, ModelError
 from gaitdyn.optimal.casadi_dynamics import PlanarTree
-from gaitdyn.optimal.contact import ContactModel, contact_frames
+from gaitdyn.optimal.contact import CONTACT_POINTS, ContactModel, contact_frames
 from gaitdyn.optimal.lagrangian import lagrangian_hessian
 
 #: Largest tilt of the root segment from upright, rad.
@@ -218,6 +218,18 @@ class Collocation:
         (at ``v_slip`` for ``|Fx| = 0.76 mu Fy``), which an optimiser would otherwise use.
         """
         return self.time_mean(self.slip / self.problem.weight / 0.02**2)
+
+    def brake_on_heels(self) -> None:
+        """Constrain the fore-aft ground force on each heel point to braking (``Fx <= 0``) at every node.
+
+        With the smooth friction ``Fx = -mu Fy tanh(xd / v_slip)`` this keeps a loaded heel from
+        sliding backwards (``xd >= 0`` wherever ``Fy`` is not negligible); a heel off the ground
+        carries no force and is free. A heel that lands with its forward velocity spent and slides
+        back as it loads is pushed forward by the ground: a propulsive blip at touchdown, before the
+        braking phase, which normal walking does not show (the heel lands moving forward and is braked).
+        """
+        heels = [2 * i for i, f in enumerate(self.problem.frames) if f.startswith(f"{CONTACT_POINTS[0]}_")]
+        self.opti.subject_to(ca.vec(self.forces[heels, :-1]) / self.problem.weight <= 0)
 
     def set_guess(self, s, sd, sdd, duration):
         """Initial guess: arrays of shape (N, ns) and the duration (s)."""

@@ -30,7 +30,12 @@ solution by 15.7° within 0.2 s (4.5° at 80 nodes, 1.0° at 120, 0.31° at 160)
 reactions between their nodes miss the body's rate of momentum by 2.2 % BW RMS. The finer mesh
 also shows what the coarse one hid: the heel reaches the ground with its forward velocity spent
 and slides back at up to 2 cm/s as it loads, a propulsive blip of 3 % BW for about 8 ms before
-the braking phase (Winter's heel marker still moves forward at 0.3-0.4 m/s at heel strike).
+the braking phase (Winter's heel marker still moves forward at 0.3-0.4 m/s at heel strike), a
+second zero crossing of the fore-aft force in stance. So the ground force on the heel points is
+constrained to braking (:meth:`~gaitdyn.optimal.collocation.Collocation.brake_on_heels`): the
+blip goes, and the other figures barely move (at 1.3 m/s: stance 59.2 against 59.3 %, vertical
+peaks 1.19 / 1.20 against 1.19 / 1.20 BW, braking and propulsion peaks 0.11 / 0.15 BW both
+ways, angle RMS within 0.05 deg).
 
 Examples
 --------
@@ -264,7 +269,7 @@ def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolutio
 
 def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.PathLike | None = None,
                    stride_time: float | None = None, n_nodes: int = 160, coarse: int | None = 40, effort: float = 15.0,
-                   smoothness: float = 0.3, support: float = 5.0, torque_rate: float = 5.0,
+                   smoothness: float = 0.3, support: float = 5.0, torque_rate: float = 5.0, heel_brakes: bool = True,
                    problem: HalfStride | None = None, verbose: bool = False) -> WalkingSolution:
     """Solve the tracking gait of a ``body7`` subject (see the module docstring).
 
@@ -289,6 +294,9 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
         fewer than ``n_nodes``: one solve from the reference's angles.
     effort : float
         Weight of the effort term.
+    heel_brakes : bool
+        The ground force on each heel point brakes and never propels
+        (:meth:`~gaitdyn.optimal.collocation.Collocation.brake_on_heels`; see the module docstring).
     problem : HalfStride, optional
         A prebuilt problem of the same model (reuses its compiled node function).
     verbose : bool
@@ -337,12 +345,14 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
     if coarse is not None and coarse < n:
         first = solve_tracking(params, speed, reference=reference, stride_time=stride_time, n_nodes=coarse,
                                coarse=None, effort=effort, smoothness=smoothness, support=support,
-                               torque_rate=torque_rate, verbose=verbose)
+                               torque_rate=torque_rate, heel_brakes=heel_brakes, verbose=verbose)
     objective = track + height + effort * work + smoothness * col.force_rate() + col.slipping()
     if support:
         objective += support * double_support(col, reference.stance - 0.5)
     if torque_rate:
         objective += torque_rate * col.torque_rate()
+    if heel_brakes:
+        col.brake_on_heels()
     values, stats = solve_from(col, objective, guess, first, verbose=verbose)
     return make_solution("tracking", urdf, col, values, stats)
 
