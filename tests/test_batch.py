@@ -194,6 +194,29 @@ def test_embedded_workers_keep_one_blas_thread_and_glibcs_adaptive_malloc(monkey
     assert env == {"MALLOC_TRIM_THRESHOLD_": None, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
 
 
+def _has_freeze_plugin(dask_worker) -> bool:
+    return "gaitdyn-freeze-on-close" in dask_worker.plugins
+
+
+def test_embedded_workers_freeze_their_garbage_collector_as_they_close():
+    """A worker process's interpreter shutdown with the pipeline's modules loaded took 0.3 s of
+    final collections: the embedded workers freeze the collector when they close (the plugin's
+    teardown)."""
+    import gc
+
+    from gaitdyn.batch.run import _freeze_on_close, dask_client
+
+    with dask_client(workers=1) as client:
+        client.wait_for_workers(1)
+        assert list(client.run(_has_freeze_plugin).values()) == [True]
+    assert gc.get_freeze_count() == 0
+    try:
+        _freeze_on_close().teardown(worker=None)
+        assert gc.get_freeze_count() > 0
+    finally:
+        gc.unfreeze()
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

@@ -88,6 +88,26 @@ QUIET = {"distributed.admin.tick.interval": "1s", "distributed.admin.system-moni
          "distributed.nanny.pre-spawn-environ": {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}}
 
 
+def _freeze_on_close():
+    """A Dask worker plugin whose teardown (the worker's close) freezes Python's garbage collector.
+
+    An embedded cluster closes its workers when the batch ends, and each spawned worker process
+    then shuts its interpreter down. With the moments pipeline's modules loaded (Pinocchio,
+    SciPy, matplotlib, Dask), the final collections of that shutdown took 0.3 s per process;
+    frozen (:func:`gc.freeze`), they are skipped, and the cluster closed in 0.05 s instead of
+    0.33 s (two workers, four closes alternated). Every result is on disk by then.
+    """
+    from distributed import WorkerPlugin
+
+    class FreezeOnClose(WorkerPlugin):
+        def teardown(self, worker):
+            import gc
+
+            gc.freeze()
+
+    return FreezeOnClose()
+
+
 @contextmanager
 def dask_client(scheduler: str | None = None, workers: int | None = None, memory_limit="auto"):
     """A Dask client: on the cluster at ``scheduler``, else on an embedded LocalCluster.
@@ -127,6 +147,7 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, memory
             LocalCluster(n_workers=n, threads_per_worker=1, processes=True, memory_limit=memory_limit,
                          host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR) as cluster, \
             Client(cluster) as client:
+        client.register_plugin(_freeze_on_close(), name="gaitdyn-freeze-on-close")
         yield client
 
 
