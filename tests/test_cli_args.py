@@ -74,3 +74,23 @@ def test_signal_handlers_are_put_back_after_a_run():
     finally:
         signal.signal(signal.SIGINT, before[0])
     assert signal.getsignal(signal.SIGTERM) == before[1]
+
+
+def test_the_console_script_runs_main_then_freezes_the_collector_for_the_exit(monkeypatch, capsys):
+    """The installed ``gaitdyn`` is :func:`gaitdyn.cli.console`: main's status, then the collector
+    frozen, so that the interpreter's shutdown skips its final collections (about 0.3 s a run)."""
+    import gc
+    from importlib.metadata import entry_points
+
+    from gaitdyn.cli import console
+
+    (script,) = entry_points(group="console_scripts", name="gaitdyn")
+    assert script.value == "gaitdyn.cli:console"
+    monkeypatch.setattr("sys.argv", ["gaitdyn", "model", "--height", "0.2", "--mass", "70", "--sex", "male"])
+    assert gc.get_freeze_count() == 0
+    try:
+        assert console() == 2
+        assert gc.get_freeze_count() > 0
+    finally:
+        gc.unfreeze()
+    assert "height" in capsys.readouterr().err
