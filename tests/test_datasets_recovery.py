@@ -23,7 +23,7 @@ def test_unfiltered_pipeline_recovers_the_noise_free_truth(tmp_path):
     assert len(errors) == 6 and max(errors.values()) < 1.5
 
 
-@pytest.mark.xfail(strict=True, reason="measured at 6 Hz: hip 4.6, knee 7.6, ankle 1.8 % RMS of peak "
+@pytest.mark.xfail(strict=True, reason="measured at 6 Hz: hip 4.6, knee 5.1, ankle 1.5 % RMS of peak "
                    "(worst of the two sides), at heel strike and toe-off, where the truth has transients that "
                    "the 6 Hz filter removes (unfiltered at 400 Hz: within 1.2 %)")
 def test_default_filtering_recovers_the_truth_to_3_percent(written):

@@ -103,7 +103,14 @@ def test_gaitdyn_reader_gives_the_grf_back(trial, files):
     assert worst_f < 0.01 and worst_c < 0.010
     strikes = t.event_times("Foot Strike", "Right")
     assert len(strikes) >= 2
-    assert np.diff(strikes) == pytest.approx(trial.params["period"], abs=1e-4)
+    # the file's events are the lab's to float32: each plate's strike, where its 1 kHz force crosses
+    # 20 N (linear interpolation between the samples either side)
+    for p in trial.plates:
+        if p["side"] == "r":
+            assert np.abs(strikes - p["strike_time"]).min() < 1e-6
+    # a period apart, to that interpolation's error: within one analog sample (the crossing lies
+    # between the two; measured on this gait's curved onset: up to 0.12 ms, 0.003 ms at 100 kHz)
+    assert np.diff(strikes) == pytest.approx(trial.params["period"], abs=1.0 / (ratio * trial.params["rate"]))
 
 
 def test_grf_balances_the_solutions_accelerations(trial):

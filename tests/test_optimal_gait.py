@@ -113,8 +113,8 @@ def test_fore_aft_force_brakes_then_propels_with_one_zero_crossing(figures):
     assert figures["fore_aft_zero_crossings"] == 1
 
 
-@pytest.mark.xfail(strict=True, reason="measured: -0.72 N m/kg at 11 % (the band's floor there -0.27): the load "
-                   "reaches 1.1 BW by 8 % while the forefoot is still off the ground (it lands at 13.0 %; Winter's "
+@pytest.mark.xfail(strict=True, reason="measured: -0.68 N m/kg at 11 % (the band's floor there -0.27): the load "
+                   "reaches 1.1 BW by 8 % while the forefoot is still off the ground (it lands at 13.1 %; Winter's "
                    "foot is flat from 14 %), on the heel point, which lies 6 cm behind the ankle with the sole flat; "
                    "a third contact point on the heel pad gave -0.54 to -0.67 (40 nodes)")
 def test_the_ankle_dorsiflexor_moment_of_the_loading_response_is_in_the_normative_band(figures):

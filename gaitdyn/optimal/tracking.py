@@ -19,8 +19,13 @@ height that the reference angles imply with the lowest contact point on the grou
 ``effort * mean_t sum_j (tau_j / (m g * 1 m))^2`` (``effort = 15`` by default: at 1.3 m/s,
 weights 1 / 5 / 15 gave hip extensor peaks of 2.4 / 1.9 / 1.5 N m/kg and propulsion peaks of
 0.05 / 0.09 / 0.13 BW), the contact-force-rate regulariser of
-:meth:`~gaitdyn.optimal.collocation.Collocation.force_rate` and the no-slip penalty of
-:meth:`~gaitdyn.optimal.collocation.Collocation.slipping`.
+:meth:`~gaitdyn.optimal.collocation.Collocation.force_rate`, the no-slip penalty of
+:meth:`~gaitdyn.optimal.collocation.Collocation.slipping` and the torque-rate regulariser of
+:meth:`~gaitdyn.optimal.collocation.Collocation.torque_rate` (weight 20: a muscle's torque
+cannot rise or fall in a few milliseconds; at weight 5 the knee torque swung by 29 N m within
+30 ms of toe-off, as the released foot snapped into dorsiflexion, at up to 2,000 N m/s, which
+the 6 Hz recovery of the demo missed by 7.6 % of the knee's peak; at 20 the largest rate is
+1,000 N m/s and the recovery 5.1 %, at 50 / 100 the first vertical peak grows to 1.24 / 1.34 BW).
 
 The half stride is solved on 160 nodes (h = 3.2 ms at 1.3 m/s), in two meshes: first on
 40 nodes from the reference's angles, then on 160 from that solution (:func:`refined_guess`); a
@@ -33,7 +38,7 @@ and slides back at up to 2 cm/s as it loads, a propulsive blip of 3 % BW for abo
 the braking phase (Winter's heel marker still moves forward at 0.3-0.4 m/s at heel strike), a
 second zero crossing of the fore-aft force in stance. So the ground force on the heel points is
 constrained to braking (:meth:`~gaitdyn.optimal.collocation.Collocation.brake_on_heels`): the
-blip goes, and the other figures barely move (at 1.3 m/s: stance 59.2 against 59.3 %, vertical
+blip goes, and the other figures barely move (at 1.3 m/s, torque-rate weight 5: stance 59.2 against 59.3 %, vertical
 peaks 1.19 / 1.20 against 1.19 / 1.20 BW, braking and propulsion peaks 0.11 / 0.15 BW both
 ways, angle RMS within 0.05 deg).
 
@@ -269,7 +274,7 @@ def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolutio
 
 def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.PathLike | None = None,
                    stride_time: float | None = None, n_nodes: int = 160, coarse: int | None = 40, effort: float = 15.0,
-                   smoothness: float = 0.3, support: float = 5.0, torque_rate: float = 5.0, heel_brakes: bool = True,
+                   smoothness: float = 0.3, support: float = 5.0, torque_rate: float = 20.0, heel_brakes: bool = True,
                    problem: HalfStride | None = None, verbose: bool = False) -> WalkingSolution:
     """Solve the tracking gait of a ``body7`` subject (see the module docstring).
 
@@ -294,6 +299,9 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
         fewer than ``n_nodes``: one solve from the reference's angles.
     effort : float
         Weight of the effort term.
+    smoothness, support, torque_rate : float
+        Weights of the contact-force-rate regulariser, the double-support term
+        (:func:`double_support`) and the torque-rate regulariser (see the module docstring).
     heel_brakes : bool
         The ground force on each heel point brakes and never propels
         (:meth:`~gaitdyn.optimal.collocation.Collocation.brake_on_heels`; see the module docstring).
