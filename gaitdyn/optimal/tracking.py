@@ -31,7 +31,8 @@ The half stride is solved on 160 nodes (h = 3.2 ms at 1.3 m/s), in two meshes: f
 40 nodes from the reference's angles, then on 160 from that solution (:func:`refined_guess`); a
 cold start on 160 nodes reaches IPOPT's iteration limit. 40 nodes alone do not resolve the
 stiff contact of the light foot: an ABA forward simulation driven by their torques leaves the
-solution by 15.7° within 0.2 s (4.5° at 80 nodes, 1.0° at 120, 0.31° at 160), and the ground
+solution by 15.7° within 0.2 s (4.5° at 80 nodes, 1.0° at 120, 0.31° at 160; measured before the
+heel constraint and the torque-rate weight of 20 below, with which 160 nodes give 0.58°), and the ground
 reactions between their nodes miss the body's rate of momentum by 2.2 % BW RMS. The finer mesh
 also shows what the coarse one hid: the heel reaches the ground with its forward velocity spent
 and slides back at up to 2 cm/s as it loads, a propulsive blip of 3 % BW for about 8 ms before
