@@ -25,11 +25,76 @@ def test_unfiltered_pipeline_recovers_the_noise_free_truth(tmp_path):
 
 @pytest.mark.xfail(strict=True, reason="measured at 6 Hz: hip 4.6, knee 5.1, ankle 1.5 % RMS of peak "
                    "(worst of the two sides), at heel strike and toe-off, where the truth has transients that "
-                   "the 6 Hz filter removes (unfiltered at 400 Hz: within 1.2 %)")
+                   "the 6 Hz filter removes (unfiltered at 400 Hz: within 1.2 %); RNEA on the truth's own "
+                   "coordinates and loads filtered at 6 Hz misses it as much, and the pipeline equals that to "
+                   "1.1 % (test_at_6_hz_the_pipeline_is_rnea_on_the_truths_own_filtered_coordinates_and_loads)")
 def test_default_filtering_recovers_the_truth_to_3_percent(written):
     errors = recovery_errors(gd.compute_moments(written["c3d"]), read_truth(written["truth"]))
     print("6 Hz recovery, RMS % of peak:", {k: round(v, 2) for k, v in errors.items()})
     assert max(errors.values()) <= 3.0
+
+
+def _rnea_on_filtered_truth(trial, cutoff):
+    """Pinocchio's RNEA on the truth's own coordinates and foot loads, each low-pass filtered at
+    ``cutoff`` (the wrench as force and moment about the origin), rates by central differences."""
+    import numpy as np
+    import pinocchio as pin
+
+    from gaitdyn.models import load
+    from gaitdyn.processing.filters import butter
+
+    model, data, _ = load(trial.urdf)
+    rate = trial.params["rate"]
+    q = trial.q
+    coords = np.column_stack([q[:, :2], np.unwrap(np.arctan2(q[:, 3], q[:, 2])), q[:, 4:]])
+    g = butter(coords, rate, cutoff=cutoff)
+    v = np.gradient(g, 1 / rate, axis=0)
+    a = np.gradient(v, 1 / rate, axis=0)
+    qf = np.column_stack([g[:, :2], np.cos(g[:, 2]), np.sin(g[:, 2]), g[:, 3:]])
+    loads = {}
+    for s, grf in trial.grf.items():
+        wrench = butter(np.column_stack([grf[:, :2], np.nan_to_num(trial.cop[s][:, 0]) * grf[:, 1]]), rate,
+                        cutoff=cutoff)
+        wrench[wrench[:, 1] <= 1.0] = 0.0  # the filter's ringing off the ground
+        loads[model.getJointId(f"ankle_{s}")] = wrench
+    tau = np.zeros((len(q), model.nv))
+    for i in range(len(q)):
+        pin.forwardKinematics(model, data, qf[i])
+        fext = pin.StdVec_Force()
+        for j in range(model.njoints):
+            w = loads.get(j)
+            fext.append(data.oMi[j].actInv(pin.Force(np.r_[w[i, :2], 0.0], np.r_[0.0, 0.0, w[i, 2]]))
+                        if w is not None else pin.Force.Zero())
+        tau[i] = pin.rnea(model, data, qf[i], v[i], a[i], fext)
+    return {n: tau[:, model.joints[model.getJointId(n)].idx_v] for n in trial.joint_names}
+
+
+def test_at_6_hz_the_pipeline_is_rnea_on_the_truths_own_filtered_coordinates_and_loads(tmp_path):
+    """What the 6 Hz recovery misses is the filter's, not the pipeline's: on a noise-free trial,
+    ``gaitdyn moments`` (markers, joint centres, plates) equals Pinocchio's RNEA on the truth's own
+    joint coordinates and foot loads, filtered at the same 6 Hz, to 1.5 % of each joint's peak
+    (measured: hip 1.0, knee 0.5, ankle 0.04 %), while both miss the unfiltered truth by 4-5 %
+    at the hip and knee."""
+    import numpy as np
+
+    from gaitdyn.conventions import MOMENT_SIGNS
+
+    trial = generate_trial(1.80, 72.6, "male", noise_mm=0.0)
+    files = write_trial(trial, tmp_path / "trial")
+    result = gd.compute_moments(files["c3d"])
+    assert np.allclose(result.time, trial.time)
+    reference = _rnea_on_filtered_truth(trial, 6.0)
+    worst = {}
+    for cyc in (c for c in result.cycles if c.on_plate):
+        sel = cyc.mask(result.time) & (result.time <= cyc.kinetics_until)
+        for joint, (_, sign) in MOMENT_SIGNS.items():
+            name = f"{joint}_{cyc.side.code}"
+            true = sign * trial.tau[sel, trial.joint_names.index(name)]
+            err = result.moment(joint, cyc.side)[sel] - sign * reference[name][sel]
+            worst[name] = max(worst.get(name, 0.0), 100 * float(np.sqrt(np.mean(err**2)) / np.abs(true).max()))
+    print("gaitdyn at 6 Hz against RNEA on the filtered truth, RMS % of peak:",
+          {k: round(v, 2) for k, v in worst.items()})
+    assert len(worst) == 6 and max(worst.values()) < 1.5
 
 
 def _sd_ratios(result, suffix):
