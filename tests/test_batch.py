@@ -122,11 +122,15 @@ def test_embedded_cluster_matches_moments_and_tables(lab, capsys):
 
     # the rerun, with a result's settings.json holding the same (default) options, skips every trial
     marks = {t: (out / t / OUTPUT_MARK).stat().st_ino for t in lab["origin"]}
+    tables = {name: (out / name).read_bytes() for name in ("cycles.parquet", "summary.csv", "group.csv")}
     capsys.readouterr()
     assert main(["batch", str(lab["manifest"]), "-o", str(out), "--no-plots", "--workers", "1", "--no-progress",
                  "--settings", str(lab["ref"] / "short" / "settings.json")]) == 0
     assert f"0 processed, {len(marks)} skipped" in capsys.readouterr().out
     assert marks == {t: (out / t / OUTPUT_MARK).stat().st_ino for t in lab["origin"]}
+    # its batch tables, from the trials' folders on disk, are byte for byte those of the first run,
+    # which took each trial's tables as its worker sent them back
+    assert tables == {name: (out / name).read_bytes() for name in tables}
 
 
 def test_broken_files_are_isolated(lab, capsys):

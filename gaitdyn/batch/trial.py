@@ -36,12 +36,19 @@ STAGING = ".gaitdyn-batch"
 
 @dataclass
 class TrialOutcome:
-    """What became of one trial: ``error`` is None on success, else its one-line message."""
+    """What became of one trial: ``error`` is None on success, else its one-line message.
+
+    A trial run this time also brings back what it wrote as :data:`CYCLES` (``cycles``, a
+    pyarrow.Table) and :data:`SUMMARY` (``summary``, the JSON text), so that the batch's tables need
+    not read them back from disk; None for a trial found done already.
+    """
 
     trial: str
     error: str | None = None
     seconds: float = 0.0
     worker: str = field(default_factory=lambda: f"{os.uname().nodename}:{os.getpid()}")
+    cycles: object = None
+    summary: str | None = None
 
 
 def sha256(path: str | Path) -> str:
@@ -126,15 +133,17 @@ def process_trial(source: TrialSource, out: str | Path, options, plots: bool = T
         with output_dir(staging) as tmp:
             adapter.write_result(result, tmp, plots)
             curves = adapter.curves(result)  # once for both tables
-            pq.write_table(trial_table(result, curves), tmp / CYCLES)
-            (tmp / SUMMARY).write_text(json_text(trial_summary(result, curves), indent=2) + "\n")
+            cycles = trial_table(result, curves)
+            pq.write_table(cycles, tmp / CYCLES)
+            summary = json_text(trial_summary(result, curves), indent=2) + "\n"
+            (tmp / SUMMARY).write_text(summary)
             (tmp / CHECKSUM).write_text(f"{checksum}  {source.path.name}\n")
         _install(staging, out / source.trial)
     except Exception as exc:  # a bad trial is a row of failures.csv, not the end of the batch
         shutil.rmtree(staging, ignore_errors=True)
         first = (str(exc).strip().splitlines() or [""])[0]
         return TrialOutcome(source.trial, f"{type(exc).__name__}: {first}", time.perf_counter() - t0)
-    return TrialOutcome(source.trial, None, time.perf_counter() - t0)
+    return TrialOutcome(source.trial, None, time.perf_counter() - t0, cycles=cycles, summary=summary)
 
 
 def process_trials(sources: list[TrialSource], out: str | Path, options, plots: bool = True) -> list[TrialOutcome]:
