@@ -219,3 +219,17 @@ def test_tracking_gait_against_an_independent_normative_set(figures):
                                             for j, (r, o, w) in out.items()))
     assert out["knee"][0] >= 0.9 and out["knee"][2].all()
     assert out["hip"][0] >= 0.9 and -15.0 <= out["hip"][1] <= -5.0
+
+
+def test_a_gait_the_coarse_mesh_cannot_solve_is_solved_from_twice_its_nodes(reference, tracking):
+    """At 1.6 m/s the 40-node mesh of this subject stops at an "acceptable" point, not an optimum:
+    the coarse solve is redone on 80 nodes, and the 160-node gait converges, still walking as the
+    tracking gait does (one fore-aft zero crossing, stance 58-64 %, a longer stride than at 1.3 m/s)."""
+    from gaitdyn.optimal.figures import gait_figures
+
+    sol = solve_tracking(segment_parameters(1.80, 72.6, "male"), 1.6, reference=reference)
+    assert sol.stats["status"] == "Solve_Succeeded" and sol.stats["coarse"]["n_nodes"] == 80
+    figures = gait_figures(sol, reference)
+    print(f"\n1.6 m/s: stance {figures['stance_percent']:.1f} %, stride {sol.stride_length:.2f} m")
+    assert figures["fore_aft_zero_crossings"] == 1 and 58 <= figures["stance_percent"] <= 64
+    assert sol.stride_length > tracking.stride_length

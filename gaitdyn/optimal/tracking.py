@@ -61,7 +61,7 @@ import casadi as ca
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from gaitdyn.errors import FileFormatError, ModelError
+from gaitdyn.errors import ConvergenceError, FileFormatError, ModelError
 from gaitdyn.mocap.kinematics import joint_angles, segment_angles, segment_lengths
 from gaitdyn.mocap.markersets import landmarks
 from gaitdyn.mocap.winter import read_winter_table
@@ -296,8 +296,10 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
         stiff contact: see the module docstring).
     coarse : int, optional
         Mesh refinement: the problem is first solved on ``coarse`` nodes from the reference's
-        angles, then on ``n_nodes`` from that solution (:func:`refined_guess`). ``None``, or not
-        fewer than ``n_nodes``: one solve from the reference's angles.
+        angles (on twice as many where IPOPT finds no optimum on them: a 1.80 m, 72.6 kg male at
+        1.6 m/s stops at an "acceptable" point on 40 nodes, and converges on 80), then on
+        ``n_nodes`` from that solution (:func:`refined_guess`). ``None``, or not fewer than
+        ``n_nodes``: one solve from the reference's angles.
     effort : float
         Weight of the effort term.
     smoothness, support, torque_rate : float
@@ -352,9 +354,17 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
     height = col.time_mean(((col.S[1, :] - ca.DM(guess[0][:, 1]).T) / 0.02) ** 2)
     first = None
     if coarse is not None and coarse < n:
-        first = solve_tracking(params, speed, reference=reference, stride_time=stride_time, n_nodes=coarse,
-                               coarse=None, effort=effort, smoothness=smoothness, support=support,
-                               torque_rate=torque_rate, heel_brakes=heel_brakes, verbose=verbose)
+        def on(nodes):
+            return solve_tracking(params, speed, reference=reference, stride_time=stride_time, n_nodes=nodes,
+                                  coarse=None, effort=effort, smoothness=smoothness, support=support,
+                                  torque_rate=torque_rate, heel_brakes=heel_brakes, verbose=verbose)
+
+        try:
+            first = on(coarse)
+        except ConvergenceError:  # the coarse mesh too coarse for this gait: twice as many nodes
+            if 2 * coarse >= n:
+                raise
+            first = on(2 * coarse)
     objective = track + height + effort * work + smoothness * col.force_rate() + col.slipping()
     if support:
         objective += support * double_support(col, reference.stance - 0.5)
