@@ -36,10 +36,11 @@ def test_default_filtering_recovers_the_truth_to_3_percent(written):
 
 def _rnea_on_filtered_truth(trial, cutoff):
     """Pinocchio's RNEA on the truth's own coordinates and foot loads, each low-pass filtered at
-    ``cutoff`` (the wrench as force and moment about the origin), rates by central differences."""
+    ``cutoff`` (the wrench as force and moment about the origin), rates by central differences;
+    the loads applied as the synthetic lab applies them (:func:`gaitdyn.datasets.synthetic._joint_moments`)."""
     import numpy as np
-    import pinocchio as pin
 
+    from gaitdyn.datasets.synthetic import _joint_moments
     from gaitdyn.models import load
     from gaitdyn.processing.filters import butter
 
@@ -51,21 +52,16 @@ def _rnea_on_filtered_truth(trial, cutoff):
     v = np.gradient(g, 1 / rate, axis=0)
     a = np.gradient(v, 1 / rate, axis=0)
     qf = np.column_stack([g[:, :2], np.cos(g[:, 2]), np.sin(g[:, 2]), g[:, 3:]])
-    loads = {}
-    for s, grf in trial.grf.items():
-        wrench = butter(np.column_stack([grf[:, :2], np.nan_to_num(trial.cop[s][:, 0]) * grf[:, 1]]), rate,
+    grf, cop = {}, {}
+    for s, force in trial.grf.items():
+        wrench = butter(np.column_stack([force[:, :2], np.nan_to_num(trial.cop[s][:, 0]) * force[:, 1]]), rate,
                         cutoff=cutoff)
         wrench[wrench[:, 1] <= 1.0] = 0.0  # the filter's ringing off the ground
-        loads[model.getJointId(f"ankle_{s}")] = wrench
-    tau = np.zeros((len(q), model.nv))
-    for i in range(len(q)):
-        pin.forwardKinematics(model, data, qf[i])
-        fext = pin.StdVec_Force()
-        for j in range(model.njoints):
-            w = loads.get(j)
-            fext.append(data.oMi[j].actInv(pin.Force(np.r_[w[i, :2], 0.0], np.r_[0.0, 0.0, w[i, 2]]))
-                        if w is not None else pin.Force.Zero())
-        tau[i] = pin.rnea(model, data, qf[i], v[i], a[i], fext)
+        loaded = wrench[:, 1] > 0
+        grf[s] = np.column_stack([wrench[:, :2], np.zeros(len(q))])
+        cop[s] = np.column_stack([np.where(loaded, wrench[:, 2] / np.where(loaded, wrench[:, 1], 1.0), 0.0),
+                                  np.zeros((len(q), 2))])
+    tau = _joint_moments(model, data, qf, v, a, grf, cop)
     return {n: tau[:, model.joints[model.getJointId(n)].idx_v] for n in trial.joint_names}
 
 
