@@ -32,7 +32,7 @@ import importlib
 
 from gaitdyn.errors import GaitdynError
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 #: Public name -> the module that defines it (imported on first access).
 _LAZY = {

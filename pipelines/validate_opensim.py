@@ -25,13 +25,16 @@ its static trial and ``--height 1.8``. Then:
    (3-D, their own knee and segment frames, against gaitdyn's planar ``body7`` on its own joint
    centres): an agreement figure between two pipelines, not a truth.
 2. **The same inverse dynamics in both engines**: gaitdyn's ``ik.mot``, ``grf.mot`` and
-   ``model.urdf`` of that run; the URDF's ``body7`` (masses, centres of mass, inertias, joint placements) is
-   built as an OpenSim model (a ``PlanarJoint`` root with gaitdyn's coordinate names, ``PinJoint``
-   hips, knees and ankles about +Z) and OpenSim's ``InverseDynamicsTool`` runs on gaitdyn's
-   ``ik.mot`` with ``grf.mot`` applied to the feet (an ``ExternalLoads`` file written here, no
-   filtering), compared as in 1. OpenSim differentiates the coordinates through splines, gaitdyn
-   by central differences: the difference shows how much the numerical derivatives matter, and
-   that gaitdyn's OpenSim files load in OpenSim and mean the same there.
+   ``model.urdf`` of the same run with ``--load-filter wrench`` (whose moments are the inverse
+   dynamics of the written, filtered, ground reaction; the default filters each joint's share of the
+   unfiltered one, which no single ``grf.mot`` carries); the URDF's ``body7`` (masses, centres of
+   mass, inertias, joint placements) is built as an OpenSim model (a ``PlanarJoint`` root with
+   gaitdyn's coordinate names, ``PinJoint`` hips, knees and ankles about +Z) and OpenSim's
+   ``InverseDynamicsTool`` runs on gaitdyn's ``ik.mot`` with ``grf.mot`` applied to the feet (an
+   ``ExternalLoads`` file written here, no filtering), compared as in 1. OpenSim differentiates the
+   coordinates through splines, gaitdyn by central differences: the difference shows how much the
+   numerical derivatives matter, and that gaitdyn's OpenSim files load in OpenSim and mean the same
+   there.
 
 With matplotlib in OpenSim's environment it also draws ``comparison.png`` (both engines' moments
 per joint and side, one row per part). Not a CI test: CI has no OpenSim.
@@ -380,11 +383,14 @@ def main() -> int:
     os.chdir(out)  # OpenSim writes opensim.log, and some tools read their files, in the working directory
     cmd = [gaitdyn, "moments", str(d / "motion_capture_walk.trc"), "--grf", str(d / "grf_walk.mot"),
            "--loads", str(d / "grf_walk.xml"), "--static", str(d / "static_walk_1.trc"), "--height", "1.8",
-           "-o", str(out / "gaitdyn"), "--no-plots"]
-    run = subprocess.run(cmd, capture_output=True, text=True)
-    if run.returncode != 0:
-        print(run.stdout + run.stderr, file=sys.stderr)
-        return run.returncode
+           "--no-plots"]
+    # part 2 compares the dynamics like for like: OpenSim's ID of the written (filtered) ground
+    # reaction is gaitdyn's with the wrench filtered (--load-filter wrench), not its default
+    for extra, folder in (([], "gaitdyn"), (["--load-filter", "wrench"], "gaitdyn_wrench")):
+        run = subprocess.run([*cmd, *extra, "-o", str(out / folder)], capture_output=True, text=True)
+        if run.returncode != 0:
+            print(run.stdout + run.stderr, file=sys.stderr)
+            return run.returncode
     mass = float(re.search(r"body mass ([\d.]+) kg", run.stdout + run.stderr).group(1))
     gd = out / "gaitdyn"
     print(f"gaitdyn moments on the TRC + GRF (static trial, --height 1.8): body mass {mass:.2f} kg; results in {gd}")
@@ -406,10 +412,12 @@ def main() -> int:
             print(f"   {generic.name}'s knee_angle is positive in flexion: its knee moments are negated here")
         compare(gd / "moments.sto", sto, gd / "grf.mot", knee)
         runs.append((f"1. OpenSim pipeline on {generic.stem}", sto, knee))
-    body7 = osim_model(gd / "model.urdf", out / "body7.osim")
-    sto = opensim_id(body7, gd / "ik.mot", external_loads(gd / "grf.mot", out / "grf_loads.xml"), out)
-    print(f"2. OpenSim's InverseDynamicsTool on gaitdyn's ik.mot, grf.mot and body7 ({body7.name}): {sto}")
-    compare(gd / "moments.sto", sto, gd / "grf.mot")
+    gw = out / "gaitdyn_wrench"
+    body7 = osim_model(gw / "model.urdf", out / "body7.osim")
+    sto = opensim_id(body7, gw / "ik.mot", external_loads(gw / "grf.mot", out / "grf_loads.xml"), out)
+    print(f"2. OpenSim's InverseDynamicsTool on the ik.mot, grf.mot and body7 ({body7.name}) of gaitdyn "
+          f"--load-filter wrench: {sto}; against that run's moments.sto")
+    compare(gw / "moments.sto", sto, gw / "grf.mot")
     runs.append(("2. OpenSim ID on gaitdyn's files", sto, 1.0))
     figure = plot_comparison(gd / "moments.sto", runs, gd / "grf.mot", out / "comparison.png")
     print(f"figure: {figure}" if figure else "figure: none (no matplotlib in OpenSim's environment)")

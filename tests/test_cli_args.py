@@ -30,6 +30,7 @@ def trial(tmp_path, monkeypatch):
     ("--max-gap", "-1", ["argument --max-gap: must be 0 or more, got '-1'"]),
     ("--cutoff", "0", ["argument --cutoff: must be a number above 0, got '0'"]),
     ("--cutoff", "nan", ["argument --cutoff: must be a finite number"]),
+    ("--load-filter", "cop", ["argument --load-filter: invalid choice: 'cop'"]),
     ("--mass", "0", ["argument --mass: must be a number above 0"]),
     ("--mass", "-70", ["argument --mass: must be a number above 0"]),
     ("--height", "inf", ["argument --height: must be a finite number"]),

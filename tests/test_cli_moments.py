@@ -35,6 +35,27 @@ def test_settings_json_reruns_the_result_bit_for_bit(synthetic_files, tmp_path, 
     assert (tmp_path / "a" / "moments.csv").read_bytes() != (tmp_path / "c" / "moments.csv").read_bytes()
 
 
+def test_load_filter_wrench_gives_the_inverse_dynamics_of_its_written_files(synthetic_files, tmp_path, capsys):
+    """``--load-filter wrench`` is saved in settings.json, and its moments are what ``--ik/--grf`` on its
+    own ik.mot and grf.mot (filtered coordinates and ground reaction) computes; the default's differ
+    from them (it filters each joint's share of the unfiltered loads)."""
+    import gaitdyn as gd
+
+    c3d = str(synthetic_files["c3d"])
+    status, _, err = _run(capsys, "moments", c3d, "--load-filter", "wrench", "-o", str(tmp_path / "w"), "--no-plots")
+    assert status == 0, err
+    assert json.loads((tmp_path / "w" / "settings.json").read_text())["options"]["load_filter"] == "wrench"
+    wrench = gd.compute_moments(c3d, load_filter="wrench")
+    again = gd.compute_moments_opensim(tmp_path / "w" / "ik.mot", tmp_path / "w" / "grf.mot",
+                                       tmp_path / "w" / "model.urdf", mass=wrench.mass)
+    default = gd.compute_moments(c3d)
+    for name, series in wrench.columns.items():
+        if name.endswith("_moment_Nm"):
+            both = np.isfinite(series) & np.isfinite(again.columns[name])
+            assert both.mean() > 0.5 and np.abs(again.columns[name][both] - series[both]).max() < 1e-5, name
+            assert np.nanmax(np.abs(default.columns[name] - series)) > 0.5, name
+
+
 def test_leg3_left_as_in_the_readme(synthetic_files, tmp_path, capsys):
     """``gaitdyn moments trial.c3d --model leg3 --side left`` (README) once failed with KeyError 'Right'."""
     status, out, err = _run(capsys, "moments", str(synthetic_files["c3d"]), "--height", "1.80", "--mass", "72.6",

@@ -23,74 +23,59 @@ def test_unfiltered_pipeline_recovers_the_noise_free_truth(tmp_path):
     assert len(errors) == 6 and max(errors.values()) < 1.5
 
 
-@pytest.mark.xfail(strict=True, reason="measured at 6 Hz: hip 4.6, knee 5.1, ankle 1.5 % RMS of peak "
-                   "(worst of the two sides), at heel strike and toe-off, where the truth has transients that "
-                   "the 6 Hz filter removes (unfiltered at 400 Hz: within 1.2 %); RNEA on the truth's own "
-                   "coordinates and loads filtered at 6 Hz misses it as much, and the pipeline equals that to "
-                   "1.1 % (test_at_6_hz_the_pipeline_is_rnea_on_the_truths_own_filtered_coordinates_and_loads)")
+@pytest.mark.xfail(strict=True, reason="measured at 6 Hz: hip 2.9, knee 4.6, ankle 1.7 % RMS of peak (worst of "
+                   "the two sides); the pipeline gives the true moments low-passed at 6 Hz to 1.1 % "
+                   "(test_at_6_hz_the_pipeline_gives_the_true_moments_low_passed_at_6_hz), and that low-pass "
+                   "misses the true knee moment by 3.9-4.0 %: 62 % of its squared error lies within 60 ms of the "
+                   "knee's own toe-off, where the rigid foot's forefoot lets its last 150 N go within 15 ms and the "
+                   "knee torque dips by 18 N m and recovers within 40 ms")
 def test_default_filtering_recovers_the_truth_to_3_percent(written):
     errors = recovery_errors(gd.compute_moments(written["c3d"]), read_truth(written["truth"]))
     print("6 Hz recovery, RMS % of peak:", {k: round(v, 2) for k, v in errors.items()})
     assert max(errors.values()) <= 3.0
 
 
-def _rnea_on_filtered_truth(trial, cutoff):
-    """Pinocchio's RNEA on the truth's own coordinates and foot loads, each low-pass filtered at
-    ``cutoff`` (the wrench as force and moment about the origin), rates by central differences;
-    the loads applied as the synthetic lab applies them (:func:`gaitdyn.datasets.synthetic._joint_moments`)."""
-    import numpy as np
-
-    from gaitdyn.datasets.synthetic import _joint_moments
-    from gaitdyn.models import load
-    from gaitdyn.processing.filters import butter
-
-    model, data, _ = load(trial.urdf)
-    rate = trial.params["rate"]
-    q = trial.q
-    coords = np.column_stack([q[:, :2], np.unwrap(np.arctan2(q[:, 3], q[:, 2])), q[:, 4:]])
-    g = butter(coords, rate, cutoff=cutoff)
-    v = np.gradient(g, 1 / rate, axis=0)
-    a = np.gradient(v, 1 / rate, axis=0)
-    qf = np.column_stack([g[:, :2], np.cos(g[:, 2]), np.sin(g[:, 2]), g[:, 3:]])
-    grf, cop = {}, {}
-    for s, force in trial.grf.items():
-        wrench = butter(np.column_stack([force[:, :2], np.nan_to_num(trial.cop[s][:, 0]) * force[:, 1]]), rate,
-                        cutoff=cutoff)
-        wrench[wrench[:, 1] <= 1.0] = 0.0  # the filter's ringing off the ground
-        loaded = wrench[:, 1] > 0
-        grf[s] = np.column_stack([wrench[:, :2], np.zeros(len(q))])
-        cop[s] = np.column_stack([np.where(loaded, wrench[:, 2] / np.where(loaded, wrench[:, 1], 1.0), 0.0),
-                                  np.zeros((len(q), 2))])
-    tau = _joint_moments(model, data, qf, v, a, grf, cop)
-    return {n: tau[:, model.joints[model.getJointId(n)].idx_v] for n in trial.joint_names}
-
-
-def test_at_6_hz_the_pipeline_is_rnea_on_the_truths_own_filtered_coordinates_and_loads(tmp_path):
-    """What the 6 Hz recovery misses is the filter's, not the pipeline's: on a noise-free trial,
-    ``gaitdyn moments`` (markers, joint centres, plates) equals Pinocchio's RNEA on the truth's own
-    joint coordinates and foot loads, filtered at the same 6 Hz, to 1.5 % of each joint's peak
-    (measured: hip 1.0, knee 0.5, ankle 0.04 %), while both miss the unfiltered truth by 4-5 %
-    at the hip and knee."""
+def _against_filtered_truth(result, trial, cutoff):
+    """RMS (% of the true peak) of ``result``'s moments minus the truth's low-passed at ``cutoff``,
+    worst cycle per joint, over the cycles on a plate up to their ``kinetics_until``."""
     import numpy as np
 
     from gaitdyn.conventions import MOMENT_SIGNS
+    from gaitdyn.processing.filters import butter
 
-    trial = generate_trial(1.80, 72.6, "male", noise_mm=0.0)
-    files = write_trial(trial, tmp_path / "trial")
-    result = gd.compute_moments(files["c3d"])
-    assert np.allclose(result.time, trial.time)
-    reference = _rnea_on_filtered_truth(trial, 6.0)
+    smooth = butter(trial.tau, trial.params["rate"], cutoff=cutoff)
     worst = {}
     for cyc in (c for c in result.cycles if c.on_plate):
         sel = cyc.mask(result.time) & (result.time <= cyc.kinetics_until)
         for joint, (_, sign) in MOMENT_SIGNS.items():
             name = f"{joint}_{cyc.side.code}"
-            true = sign * trial.tau[sel, trial.joint_names.index(name)]
-            err = result.moment(joint, cyc.side)[sel] - sign * reference[name][sel]
-            worst[name] = max(worst.get(name, 0.0), 100 * float(np.sqrt(np.mean(err**2)) / np.abs(true).max()))
-    print("gaitdyn at 6 Hz against RNEA on the filtered truth, RMS % of peak:",
-          {k: round(v, 2) for k, v in worst.items()})
-    assert len(worst) == 6 and max(worst.values()) < 1.5
+            k = trial.joint_names.index(name)
+            err = result.moment(joint, cyc.side)[sel] - sign * smooth[sel, k]
+            worst[name] = max(worst.get(name, 0.0),
+                              100 * float(np.sqrt(np.mean(err**2)) / np.abs(trial.tau[sel, k]).max()))
+    return worst
+
+
+def test_at_6_hz_the_pipeline_gives_the_true_moments_low_passed_at_6_hz(tmp_path):
+    """What the 6 Hz recovery misses is what a 6 Hz low-pass of the true moments misses: on a
+    noise-free trial, ``gaitdyn moments`` (markers, joint centres, plates, each leg's share of the
+    loads filtered) equals the synthetic truth's joint moments low-pass filtered at 6 Hz to 1.5 %
+    of each joint's peak (measured: hip 1.0-1.1, knee 0.6, ankle 0.15 %), against the truth
+    low-passed at 8 Hz it does not (the test tells the cutoffs apart). Filtering the plates' wrench
+    instead and applying it at the joints (before stop 26) missed the 6 Hz truth by 3.2-3.6 % at the
+    hip and knee: the product of a filtered lever arm and a filtered force is not the filtered
+    product where the force changes fast (heel strike) under a joint that moves."""
+    import numpy as np
+
+    trial = generate_trial(1.80, 72.6, "male", noise_mm=0.0)
+    files = write_trial(trial, tmp_path / "trial")
+    result = gd.compute_moments(files["c3d"])
+    assert np.allclose(result.time, trial.time)
+    at6, at8 = _against_filtered_truth(result, trial, 6.0), _against_filtered_truth(result, trial, 8.0)
+    print("gaitdyn at 6 Hz against the truth low-passed at 6 Hz, RMS % of peak:",
+          {k: round(v, 2) for k, v in at6.items()}, "; at 8 Hz:", {k: round(v, 2) for k, v in at8.items()})
+    assert len(at6) == 6 and max(at6.values()) < 1.5
+    assert max(at8.values()) > 1.5
 
 
 def _sd_ratios(result, suffix):
@@ -225,13 +210,14 @@ def test_the_opensim_round_trip_keeps_a_stance_off_the_plates_unknown(written, t
     has zeros where no plate measured a foot, which read as swing. The stances come from the model's
     heel and toe (Zeni) where no force says, so that every frame where the truth's foot carries load
     that no plate measures is NaN here too, and every frame the C3D run left NaN; elsewhere the
-    numbers are the C3D run's."""
+    numbers are those of the C3D run that filters the plates' wrench (``load_filter="wrench"``:
+    its moments are the inverse dynamics of the written, filtered, ground reaction)."""
     import numpy as np
 
     from gaitdyn.errors import FileFormatError
     from gaitdyn.moments.pipeline import compute_moments_opensim
 
-    result = gd.compute_moments(written["c3d"])
+    result = gd.compute_moments(written["c3d"], load_filter="wrench")
     out = tmp_path / "res"
     result.save(out)
     again = compute_moments_opensim(out / "ik.mot", out / "grf.mot", out / "model.urdf", mass=result.mass)

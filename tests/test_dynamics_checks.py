@@ -165,6 +165,42 @@ def test_matches_pinocchio_fext_and_frame_accelerations():
     assert worst < 1e-9
 
 
+def test_a_filtered_load_contribution_is_pinocchios_load_share_filtered():
+    """``load_filter`` filters the loads' share of every joint force: Pinocchio's ``rnea`` with
+    ``fext`` minus ``rnea`` without, filtered frame over frame (here a 5-frame moving mean), added
+    to ``rnea`` without; the segment accelerations stay the motion's."""
+    rng = np.random.default_rng(5)
+    n = 40
+    model = _model(body7)
+    data = model.createData()
+    q, v, a = _random_state(model, n, rng)
+    loads = [_load("foot_r", n, rng), _load("mth_l", n, rng)]
+
+    def mean5(x):
+        pad = np.concatenate([x[:1].repeat(2, 0), x, x[-1:].repeat(2, 0)])
+        return sum(pad[k:k + len(x)] for k in range(5)) / 5.0
+
+    r = inverse_dynamics(model, q, v, a, loads, load_filter=mean5)
+    free, share = np.empty((n, model.nv)), np.empty((n, model.nv))
+    for i in range(n):
+        pin.forwardKinematics(model, data, q[i], v[i], a[i])
+        fext = pin.StdVec_Force()
+        fext.extend([pin.Force.Zero() for _ in range(model.njoints)])
+        for ld in loads:
+            jid = model.frames[model.getFrameId(ld.frame)].parentJoint
+            f3, p3 = np.r_[ld.force[i], 0.0], np.r_[ld.cop[i], 0.0]
+            fext[jid] = fext[jid] + data.oMi[jid].actInv(pin.Force(f3, np.cross(p3, f3) + ld.moment[i]))
+        free[i] = pin.rnea(model, data, q[i], v[i], a[i])
+        share[i] = pin.rnea(model, data, q[i], v[i], a[i], fext) - free[i]
+    expected = free + mean5(share)
+    assert np.abs(r.moments - expected[:, 3:]).max() < 1e-9
+    assert np.abs(r.residual[:, 2] - expected[:, 2]).max() < 1e-9
+    unloaded = inverse_dynamics(model, q, v, a)
+    assert np.abs(r.com_accelerations - unloaded.com_accelerations).max() < 1e-9
+    same = inverse_dynamics(model, q, v, a, loads, load_filter=lambda x: x)
+    assert np.abs(same.reaction_forces - inverse_dynamics(model, q, v, a, loads).reaction_forces).max() < 1e-9
+
+
 def _rk4_lie_step(model, data, q0, v0, dt):
     """One RK4 step of the Runge-Kutta-Munthe-Kaas kind: q = integrate(q0, xi), xi' = dIntegrate^-1 v."""
     zero = np.zeros(model.nv)

@@ -73,7 +73,7 @@ def test_moments_options_check_and_round_trip():
     assert again == opts and again.lab_mapping == ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
     for bad in ({"cutoff": 0.0}, {"cutoff": -1.0}, {"cutoff": float("nan")}, {"max_gap": -0.01},
                 {"cop_threshold": -1.0}, {"hip_method": "guess"}, {"allow_no_plates": "yes"},
-                {"lab_mapping": np.eye(2)}, {"markers": 3}):
+                {"lab_mapping": np.eye(2)}, {"markers": 3}, {"load_filter": "cop"}):
         with pytest.raises(SettingsError):
             gd.MomentsOptions(**bad)
     for bad in ({"model": "body5"}, {"side": "up"}, {"height": 3.0}, {"mass": 5.0}, {"sex": "x"}):

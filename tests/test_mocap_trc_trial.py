@@ -69,3 +69,40 @@ def test_refusals_name_the_problem(tmp_path):
     short.write_text("\n".join(lines[:2000]).replace("nRows=4778", "nRows=1993") + "\n")
     with pytest.raises(InputShapeError, match="same trial"):
         read_trc_grf(trc, short)
+
+
+def test_a_force_on_a_raised_ground_has_its_centre_of_pressure_where_it_acts(tmp_path):
+    """A constant force applied at a point 5 cm above the ground plane y = 0 (a raised walkway):
+    the centre of pressure, filtered or not, is that point. Taking the moment about the origin
+    for one about the ground's point would move it by 5 cm x Fx / Fy = 7.1 mm."""
+    from gaitdyn.mocap.opensim import Table, write_sto, write_trc
+
+    t_force, t_mark = np.arange(2001) / 2000.0, np.arange(101) / 100.0
+    point = np.array([0.3, 0.05, 0.1])
+    cols = [f"ground_force_r_v{a}" for a in "xyz"] + [f"ground_force_r_p{a}" for a in "xyz"] + \
+        [f"ground_torque_r_{a}" for a in "xyz"]
+    data = np.tile(np.r_[100.0, 700.0, 0.0, point, 0.0, 0.0, 0.0], (len(t_force), 1))
+    write_sto(tmp_path / "grf.mot", Table(cols, t_force, data))
+    write_trc(tmp_path / "m.trc", {"M": np.tile([0.0, 1.0, 0.0], (len(t_mark), 1))}, t_mark, rate=100.0)
+    for cutoff in (None, 6.0):
+        plate = read_trc_grf(tmp_path / "m.trc", tmp_path / "grf.mot", cutoff=cutoff).forceplates[0]
+        assert np.allclose(plate.cop, point, atol=1e-9), cutoff
+        if cutoff is not None:
+            assert np.allclose(plate.unfiltered.cop, point, atol=1e-9)
+            assert np.allclose(plate.unfiltered.force, [100.0, 700.0, 0.0], atol=1e-9)
+
+
+def test_a_filtered_force_keeps_its_unfiltered_load_as_frame_means_with_the_files_impulse():
+    """The unfiltered load the moments pipeline filters joint by joint: each marker frame's mean of
+    the 2000 Hz samples (a boxcar), so over the trial it has the file's own vertical impulse."""
+    trc, grf, xml = files()
+    trial = read_trc_grf(trc, grf, loads=xml, cutoff=6.0)
+    table = read_sto(grf)
+    half = 0.5 / trial.point_rate
+    span = (table.time >= trial.time[0] - half) & (table.time <= trial.time[-1] + half)
+    for plate in trial.forceplates:
+        fy = table.column(f"ground_force_{plate.side[0].lower()}_vy")
+        fy = np.where(fy > plate.unfiltered.cop_threshold, fy, 0.0)[span]
+        impulse = np.trapezoid(fy, table.time[span])
+        assert np.sum(plate.unfiltered.vertical_force) / trial.point_rate == pytest.approx(impulse, rel=2e-3)
+        assert plate.unfiltered.filtered_hz is None and plate.unfiltered.side == plate.side

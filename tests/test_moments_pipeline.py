@@ -64,13 +64,18 @@ def test_vicon_moments_correlate_with_cgm24(vicon):
         assert r >= r_min
 
 
-def test_opensim_round_trip_gives_the_same_moments(vicon, tmp_path):
-    paths = vicon.save(tmp_path / "out")
-    again = gd.compute_moments_opensim(paths["ik"], paths["grf"], paths["urdf"], mass=vicon.mass)
+def test_opensim_round_trip_gives_the_same_moments(tmp_path):
+    """The written ik.mot and grf.mot (filtered coordinates and ground reaction) give back the
+    moments of a run that filters the plates' wrench: they are its inverse dynamics. The default
+    run, which filters each joint's share of the unfiltered loads, differs from them at the strikes
+    (here by up to 10.9 N m at the left knee, 20 ms after its strike: 9 % of its range)."""
+    wrench = gd.compute_moments(shared_path("data", "c3d", VICON), load_filter="wrench")
+    paths = wrench.save(tmp_path / "out")
+    again = gd.compute_moments_opensim(paths["ik"], paths["grf"], paths["urdf"], mass=wrench.mass)
     worst = 0.0
     for name, series in again.columns.items():
         if name.endswith("_moment_Nm"):
-            worst = max(worst, float(np.nanmax(np.abs(series - vicon.columns[name]))))
+            worst = max(worst, float(np.nanmax(np.abs(series - wrench.columns[name]))))
     print(f"C3D vs OpenSim files: largest moment difference {worst:.2e} N m")
     assert worst <= 1e-4
 

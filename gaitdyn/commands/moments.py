@@ -10,12 +10,12 @@ from pathlib import Path
 from gaitdyn.commands._args import input_file, nonnegative_float, output_folder, positive_float
 from gaitdyn.errors import SubjectParameterError
 from gaitdyn.io import OutputError, output_dir
-from gaitdyn.moments.options import MODELS, MomentsOptions, read_settings
+from gaitdyn.moments.options import LOAD_FILTERS, MODELS, MomentsOptions, read_settings
 
 _DEFAULTS = {f.name: f.default for f in dataclasses.fields(MomentsOptions)}  # help text; numpy not imported
 #: The MomentsOptions fields a command-line flag sets (the flag's argparse dest is the field's name).
-OPTION_FLAGS = ("height", "mass", "sex", "table", "model", "markers", "side", "cutoff", "max_gap", "static",
-                "grf", "loads")
+OPTION_FLAGS = ("height", "mass", "sex", "table", "model", "markers", "side", "cutoff", "load_filter", "max_gap",
+                "static", "grf", "loads")
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -56,6 +56,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--side", help=f"right, left or both (default {_DEFAULTS['side']})")
     p.add_argument("--cutoff", type=positive_float,
                    help=f"low-pass cutoff for markers and forces, Hz (default {_DEFAULTS['cutoff']:g})")
+    p.add_argument("--load-filter", choices=LOAD_FILTERS,
+                   help="joint: filter each joint's share of the ground reaction (the true moments low-passed); "
+                   "wrench: filter the plates' wrench, so that the moments are the inverse dynamics of the written "
+                   f"grf.mot and ik.mot (default {_DEFAULTS['load_filter']})")
     p.add_argument("--max-gap", type=nonnegative_float,
                    help=f"longest marker gap to fill, s (default {_DEFAULTS['max_gap']:g})")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")

@@ -159,7 +159,9 @@ def ground_forces(path, *, loads=None) -> list[GroundForce]:
 
 
 def _sampled(g: GroundForce, time, cutoff, threshold):
-    """Force, moment about the origin, CoP and free moment of ``g`` at ``time``."""
+    """Force, moment about the origin, CoP and free moment of ``g`` at ``time``, filtered at ``cutoff``
+    (then linearly interpolated), and ``g``'s unfiltered load at ``time`` (:func:`frame_means`;
+    None without a cutoff: the first four are unfiltered then)."""
     f = np.nan_to_num(g.force)
     loaded = np.abs(f[:, 1]) > threshold
     p = np.where(loaded[:, None], np.nan_to_num(g.point), 0.0)
@@ -168,16 +170,66 @@ def _sampled(g: GroundForce, time, cutoff, threshold):
     if len(dt) == 0 or np.any(dt <= 0):
         raise InputShapeError(f"force {g.name}: its time column must increase")
     rate = 1.0 / np.median(dt)
-    if cutoff is not None:  # the contact rule of gaitdyn.mocap.plate_filter, at the force file's rate
-        f, m, threshold = filter_wrench(f, m, [0.0, 1.0, 0.0], rate, cutoff, threshold)
     if time[0] < g.time[0] - 0.5 / rate or time[-1] > g.time[-1] + 0.5 / rate:
         raise InputShapeError(f"force {g.name} covers {g.time[0]:.3f}-{g.time[-1]:.3f} s, the markers "
                               f"{time[0]:.3f}-{time[-1]:.3f} s; give force and marker files of the same trial")
+    ground = np.array([0.0, float(np.median(g.point[loaded, 1])) if loaded.any() else 0.0, 0.0])
+    normal = np.array([0.0, 1.0, 0.0])
+
+    def at_markers(fs, ms, floor):
+        cop, free = centre_of_pressure(fs, ms - np.cross(ground, fs), ground, normal, floor)
+        return fs, ms, cop, free, floor
+
+    unfiltered = None
+    if cutoff is not None:  # the contact rule of gaitdyn.mocap.plate_filter, at the force file's rate
+        f0, m0 = np.where(loaded[:, None], f, 0.0), np.where(loaded[:, None], m, 0.0)
+        unfiltered = at_markers(*frame_means(g.time, np.hstack([f0, m0]), time).reshape(len(time), 2, 3)
+                                .transpose(1, 0, 2), threshold)
+        f, m, threshold = filter_wrench(f, m, normal, rate, cutoff, threshold)
     fs = np.column_stack([np.interp(time, g.time, f[:, k]) for k in range(3)])
     ms = np.column_stack([np.interp(time, g.time, m[:, k]) for k in range(3)])
-    ground = float(np.median(g.point[loaded, 1])) if loaded.any() else 0.0
-    cop, free = centre_of_pressure(fs, ms, np.array([0.0, ground, 0.0]), np.array([0.0, 1.0, 0.0]), threshold)
-    return fs, ms, cop, free, threshold
+    return (*at_markers(fs, ms, threshold), unfiltered)
+
+
+def frame_means(source_time, values, time) -> np.ndarray:
+    """Means of ``values`` (sampled at ``source_time``) over each frame of ``time``: ``t ± dt / 2``.
+
+    The trapezoidal integral of ``values``, interpolated at the frames' edges, over each frame's
+    width (clipped to the samples' span): a boxcar over one marker frame, as a C3D's analog samples
+    are brought to the point rate (:mod:`gaitdyn.mocap.c3d`); linear in the number of samples.
+
+    Parameters
+    ----------
+    source_time : ndarray, shape (M,)
+        Increasing, s.
+    values : ndarray, shape (M, K)
+    time : ndarray, shape (N,)
+        Evenly spaced frame times, s.
+
+    Returns
+    -------
+    ndarray, shape (N, K)
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 1001)
+    >>> frame_means(t, np.column_stack([t, t**2]), np.array([0.25, 0.5, 0.75]))[1].round(5).tolist()
+    [0.5, 0.25521]
+
+    (the mean of ``t^2`` over 0.375-0.625 s: ``(0.625^3 - 0.375^3) / 3 / 0.25``).
+    """
+    values = np.asarray(values, float)
+    cumulative = np.concatenate([np.zeros((1, values.shape[1])), np.cumsum(
+        0.5 * (values[1:] + values[:-1]) * np.diff(source_time)[:, None], axis=0)])
+    half = 0.5 * (float(np.median(np.diff(time))) if len(time) > 1 else 0.0)
+    lo = np.clip(time - half, source_time[0], source_time[-1])
+    hi = np.clip(time + half, source_time[0], source_time[-1])
+    width = hi - lo
+    edges = [np.column_stack([np.interp(x, source_time, c) for c in cumulative.T]) for x in (lo, hi)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        means = (edges[1] - edges[0]) / width[:, None]
+    point = np.column_stack([np.interp(time, source_time, v) for v in values.T])
+    return np.where(width[:, None] > 0, means, point)
 
 
 def read_trc_grf(trc, grf, *, loads=None, cutoff=None, cop_threshold: float = CONTACT_N):
@@ -215,9 +267,13 @@ def read_trc_grf(trc, grf, *, loads=None, cutoff=None, cop_threshold: float = CO
     rate = header["DataRate"]
     plates = []
     for g in ground_forces(grf, loads=loads):
-        f, m, cop, free, threshold = _sampled(g, time, cutoff, cop_threshold)
-        plates.append(ForcePlate(f, m, free, cop, np.full((4, 3), np.nan), np.zeros(3), 0, threshold,
-                                 side=g.side, filtered_hz=cutoff, fine_time=g.time,
-                                 fine_vertical=np.nan_to_num(g.force[:, 1])))
+        f, m, cop, free, threshold, unfiltered = _sampled(g, time, cutoff, cop_threshold)
+        corners = np.full((4, 3), np.nan)
+        if unfiltered is not None:
+            fu, mu, copu, freeu, floor = unfiltered
+            unfiltered = ForcePlate(fu, mu, freeu, copu, corners, np.zeros(3), 0, floor, side=g.side)
+        plates.append(ForcePlate(f, m, free, cop, corners, np.zeros(3), 0, threshold, side=g.side,
+                                 filtered_hz=cutoff, fine_time=g.time, fine_vertical=np.nan_to_num(g.force[:, 1]),
+                                 unfiltered=unfiltered))
     return Trial(markers=markers, point_rate=rate, time=time, forceplates=plates, source=Path(trc),
                  lab_to_isb=np.eye(3))

@@ -119,6 +119,10 @@ class ForcePlate:
         trial's clock): :func:`gaitdyn.mocap.events.plate_events` times strikes and offs on it.
         At the point rate a heel strike's steep rise puts the 20 N crossing 3-6 ms early (the
         crossing interpolated between samples 10 ms apart on a convex rise). None: not kept.
+    unfiltered : ForcePlate or None
+        For a filtered plate: the same plate's load before filtering, at the point rate (the
+        moments pipeline filters each joint's share of it; see :mod:`gaitdyn.moments.pipeline`).
+        None: not kept, or this plate is unfiltered.
     """
 
     force: np.ndarray
@@ -133,6 +137,7 @@ class ForcePlate:
     filtered_hz: float | None = None
     fine_time: np.ndarray | None = None
     fine_vertical: np.ndarray | None = None
+    unfiltered: ForcePlate | None = None
 
     @property
     def centre(self) -> np.ndarray:

@@ -39,6 +39,10 @@ class FootLoads:
     shared : list of (int, int, int)
         ``(plate index, first frame, last frame)`` of the contacts where the other foot stands on
         the plate too (not clean whether or not the trial cuts them).
+    unfiltered : FootLoads or None
+        Where the plates were filtered and kept their unfiltered loads
+        (:attr:`~gaitdyn.mocap.trial.ForcePlate.unfiltered`): the foot's unfiltered load over the
+        same contacts (each plate's unfiltered samples within each of its contacts), else None.
     """
 
     force: np.ndarray
@@ -46,6 +50,7 @@ class FootLoads:
     free_moment: np.ndarray
     contacts: list = field(default_factory=list)
     shared: list = field(default_factory=list)
+    unfiltered: FootLoads | None = None
 
     @property
     def loaded(self) -> np.ndarray:
@@ -111,33 +116,48 @@ def assign_plates(plates, lm: dict, rate: float, *, sides=("Right", "Left")) -> 
     ([0.0, 700.0, 0.0], [])
     """
     n = len(next(iter(lm[sides[0]].values())))
-    out = {s: FootLoads(np.zeros((n, 3)), np.full((n, 3), np.nan), np.zeros((n, 3))) for s in sides}
+    sums = {s: _Sums(n) for s in sides}
+    raw = {s: _Sums(n) for s in sides} if any(p.unfiltered is not None for p in plates) else {}
+    contacts, shared = {s: [] for s in sides}, {s: [] for s in sides}
     mids = {s: 0.5 * (lm[s]["heel"] + lm[s]["toe"]) for s in sides}
-    weight = {s: np.zeros(n) for s in sides}
-    weighted = {s: np.zeros((n, 3)) for s in sides}
     grounded = {s: np.linalg.norm(np.gradient(mids[s][:, [0, 2]], axis=0), axis=1) * rate < 0.5 for s in sides}
     any_load = False
     for k, plate in enumerate(plates):
-        loaded = plate.loaded & np.isfinite(plate.cop).all(axis=1)
-        for a, b in runs(loaded):
+        for a, b in runs(plate.loaded & np.isfinite(plate.cop).all(axis=1)):
             any_load = True
             sl = slice(a, b + 1)
             side, crowded = _foot_on(plate, sl, mids, grounded, sides)
-            clean = (not crowded) and a > 0 and b < n - 1
-            loads = out[side]
-            loads.force[sl] += plate.force[sl]
-            loads.free_moment[sl] += np.nan_to_num(plate.free_moment[sl])
-            weight[side][sl] += plate.force[sl, 1]
-            weighted[side][sl] += plate.force[sl, 1:2] * plate.cop[sl]
-            loads.contacts.append((k, int(a), int(b), bool(clean)))
+            sums[side].add(plate, sl)
+            if raw and plate.unfiltered is not None:
+                raw[side].add(plate.unfiltered, sl)
+            contacts[side].append((k, int(a), int(b), bool((not crowded) and a > 0 and b < n - 1)))
             if crowded:
-                loads.shared.append((k, int(a), int(b)))
-    for s in sides:
-        on = weight[s] > 0
-        out[s].cop[on] = weighted[s][on] / weight[s][on, None]
+                shared[side].append((k, int(a), int(b)))
     if not any_load:
         raise NoGaitCycleError("no force plate is ever loaded above its threshold: no plate contact in this trial")
-    return out
+    return {s: sums[s].loads(contacts[s], shared[s], raw[s].loads() if raw else None) for s in sides}
+
+
+class _Sums:
+    """A foot's loads summed over plates: forces, free moments, and the CoP's vertical-force weights."""
+
+    def __init__(self, n: int):
+        self.force, self.free, self.weighted, self.weight = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)), \
+            np.zeros(n)
+
+    def add(self, plate, sl: slice) -> None:
+        """Add ``plate``'s load over the frames of ``sl`` where it is loaded."""
+        idx = np.arange(sl.start, sl.stop)[(plate.loaded & np.isfinite(plate.cop).all(axis=1))[sl]]
+        self.force[idx] += plate.force[idx]
+        self.free[idx] += np.nan_to_num(plate.free_moment[idx])
+        self.weight[idx] += plate.force[idx, 1]
+        self.weighted[idx] += plate.force[idx, 1:2] * plate.cop[idx]
+
+    def loads(self, contacts=(), shared=(), unfiltered=None) -> FootLoads:
+        cop = np.full_like(self.weighted, np.nan)
+        on = self.weight > 0
+        cop[on] = self.weighted[on] / self.weight[on, None]
+        return FootLoads(self.force, cop, self.free, list(contacts), list(shared), unfiltered)
 
 
 def plate_cover(loads: FootLoads, time, *, cut: bool = False):

@@ -17,7 +17,8 @@ from pathlib import Path
 from gaitdyn.conventions import CONTACT_N
 from gaitdyn.errors import SettingsError, SubjectParameterError
 
-__all__ = ["HIP_METHODS", "MODELS", "SIDES", "MomentsOptions", "Settings", "read_settings", "write_settings"]
+__all__ = ["HIP_METHODS", "LOAD_FILTERS", "MODELS", "SIDES", "MomentsOptions", "Settings", "read_settings",
+           "write_settings"]
 
 #: Models the moments job can run (``leg3``: each leg alone, root at its hip joint centre).
 MODELS = ("body7", "leg3")
@@ -25,6 +26,8 @@ MODELS = ("body7", "leg3")
 SIDES = ("both", "right", "left")
 #: Hip joint centre regressions (:func:`gaitdyn.mocap.markersets.hip_joint_centre`).
 HIP_METHODS = ("harrington", "davis")
+#: How the ground reaction is low-passed (:mod:`gaitdyn.moments.pipeline`, step 7).
+LOAD_FILTERS = ("joint", "wrench")
 #: The name of the settings file in a result folder.
 SETTINGS_FILE = "settings.json"
 
@@ -66,6 +69,12 @@ class MomentsOptions:
     cutoff : float or None
         Butterworth low-pass cutoff (Hz, > 0) for markers and forces; None: no filtering. That it
         lies below the Nyquist frequency is checked against the trial's rate when filtering.
+    load_filter : {"joint", "wrench"}
+        How the cutoff applies to the ground reaction (:mod:`gaitdyn.moments.pipeline`, step 7):
+        ``"joint"`` filters each joint's share of the unfiltered loads (the moments are then the
+        true ones low-passed); ``"wrench"`` filters the plates' wrench and applies it, so that the
+        moments are the inverse dynamics of the reported (filtered) ground reaction and kinematics,
+        as OpenSim's inverse dynamics of the exported ``ik.mot`` and ``grf.mot`` gives them.
     max_gap : float
         Longest marker gap to fill, s (>= 0).
     cop_threshold : float
@@ -109,6 +118,7 @@ class MomentsOptions:
     markers: str | dict | None = None
     side: str = "both"
     cutoff: float | None = 6.0
+    load_filter: str = "joint"
     max_gap: float = 0.1
     cop_threshold: float = CONTACT_N
     hip_method: str = "harrington"
@@ -131,6 +141,7 @@ class MomentsOptions:
         _choice("model", self.model, MODELS, SubjectParameterError)
         _choice("side", self.side, SIDES, SubjectParameterError)
         _choice("hip_method", self.hip_method, HIP_METHODS)
+        _choice("load_filter", self.load_filter, LOAD_FILTERS)
         fix["cutoff"] = _number("cutoff", self.cutoff, low=0.0, low_open=True, optional=True)
         fix["max_gap"] = _number("max_gap", self.max_gap, low=0.0)
         fix["cop_threshold"] = _number("cop_threshold", self.cop_threshold, low=0.0)

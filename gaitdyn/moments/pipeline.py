@@ -18,7 +18,20 @@ Steps (each a library call of :mod:`gaitdyn.mocap` or :mod:`gaitdyn.dynamics`):
 6. each plate's load goes to the foot standing on it; its centre of pressure is moved with the
    foot, from the measured ankle to the model's (the lever arm about the ankle is the measured
    one even where the rigid model's ankle sits a few mm away from the marker's);
-7. inverse dynamics (Pinocchio RNEA) -> joint moments, reactions, segment accelerations;
+7. inverse dynamics (Pinocchio RNEA) -> joint moments, reactions, segment accelerations. The
+   ground reaction enters by linearity, ``tau = RNEA(q, v, a) - J(q)^T w``; with the default
+   ``load_filter="joint"`` each joint's share ``J(q)^T w`` is computed from the plates' unfiltered
+   loads frame by frame and then low-passed at the cutoff, so that the moments are the true ones
+   low-passed: on the synthetic gait lab's noise-free trial they equal its true moments filtered
+   at 6 Hz to 1.1 % of the peak at the hip, 0.6 % at the knee and 0.15 % at the ankle. Filtering the
+   wrench instead and applying it at the joints (``load_filter="wrench"``) multiplies the filtered
+   lever arm ``x_cop - x_joint`` by the filtered force where both change: at heel strike the hip
+   moves forward at walking speed as the load rises, and the product of the two low-passes
+   misses the low-passed product by 10-16 N m there (3.3 % of the hip's peak and 3.6 % of the
+   knee's over the cycle). Its moments are, in exchange, the inverse dynamics of the reported
+   (filtered) ground reaction and kinematics, which ``grf.mot`` and ``ik.mot`` carry to OpenSim;
+   with the default they differ from those by up to that much at heel strike and toe-off.
+   The reported ground reaction and centre of pressure are the filtered wrench's either way;
 8. gait events (plates; the file's own events where a foot is off the plates; Zeni's marker method
    where neither says), cycles normalised to 0-100 %; kinetics only over cycles whose stance lies
    on a plate, and NaN in a leg's kinetic time series over its stances off the plates and over
@@ -101,7 +114,7 @@ def _filter_plate(plate, rate, cutoff):
         centre = np.nanmean(plate.cop, axis=0) if np.isfinite(plate.cop).any() else np.zeros(3)
     cop, free = centre_of_pressure(force, moment - np.cross(centre, force), centre, normal, floor)
     return dataclasses.replace(plate, force=force, moment=moment, free_moment=free, cop=cop, cop_threshold=floor,
-                               filtered_hz=cutoff)
+                               filtered_hz=cutoff, unfiltered=plate)
 
 
 def _mass_from_plates(loads: dict[str, FootLoads], time, events) -> float | None:
@@ -196,9 +209,26 @@ def foot_contact(model, q, lm_side, foot: FootLoads, k: str) -> ContactLoad:
     return ContactLoad(f"foot_{k}", force=foot.force, cop=cop, moment=foot.free_moment)
 
 
-def _inverse(model, state, contacts, mass, columns):
-    """Inverse dynamics of one model; its moment and reaction columns go into ``columns``."""
-    result = InverseDynamics(model)(state.q, state.v, state.a, list(contacts))
+def _load_filter(options: MomentsOptions, rate: float):
+    """The low-pass of the loads' share of each joint's moment (step 7), None without a cutoff or
+    where the options filter the wrench instead."""
+    if options.cutoff is None or options.load_filter != "joint":
+        return None
+    return lambda x: filters.butter(x, rate, cutoff=options.cutoff)
+
+
+def _inverse(model, state, contacts, mass, columns, load_filter=None, unfiltered=()):
+    """Inverse dynamics of one model; its moment and reaction columns go into ``columns``.
+
+    With ``load_filter`` and the feet's ``unfiltered`` loads (one per contact), those loads' share
+    of each joint's moment is computed frame by frame and then filtered (step 7); otherwise the
+    (filtered) ``contacts`` are applied as they are.
+    """
+    contacts = list(contacts)
+    if load_filter is not None and len(unfiltered) == len(contacts) > 0:
+        result = InverseDynamics(model)(state.q, state.v, state.a, list(unfiltered), load_filter=load_filter)
+    else:
+        result = InverseDynamics(model)(state.q, state.v, state.a, contacts)
     columns.update(clinical_moments(result, body_mass=mass))
     for j, jn in enumerate(result.reaction_joint_names):
         if jn != "root":
@@ -404,7 +434,9 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
         contacts = {s: foot_contact(pm, state.q, lm[s], loads[s], s.code) for s in legs}
         model_cops.update({s: c.cop for s, c in contacts.items()})
         models[name], states[name] = (urdf, pm), state
-        inverse[name] = _inverse(pm, state, contacts.values(), mass, columns)
+        inverse[name] = _inverse(pm, state, contacts.values(), mass, columns, _load_filter(options, trial.point_rate),
+                                 [foot_contact(pm, state.q, lm[s], loads[s].unfiltered, s.code) for s in legs
+                                  if loads[s].unfiltered is not None])
     columns = {k: v for k, v in columns.items() if parse_column(k).side in sides}
     columns = {**_angle_columns(lm, sides, kind.whole_body, len(trial.time)), **columns,
                **_ground_columns(loads, sides)}

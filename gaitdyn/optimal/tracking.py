@@ -24,7 +24,7 @@ weights 1 / 5 / 15 gave hip extensor peaks of 2.4 / 1.9 / 1.5 N m/kg and propuls
 :meth:`~gaitdyn.optimal.collocation.Collocation.torque_rate` (weight 20: a muscle's torque
 cannot rise or fall in a few milliseconds; at weight 5 the knee torque swung by 29 N m within
 30 ms of toe-off, as the released foot snapped into dorsiflexion, at up to 2,000 N m/s, which
-the 6 Hz recovery of the demo missed by 7.6 % of the knee's peak; at 20 the largest rate is
+the 6 Hz recovery of the demo (plates' wrench filtered) missed by 7.6 % of the knee's peak; at 20 the largest rate is
 1,000 N m/s and the recovery 5.1 %, at 50 / 100 the first vertical peak grows to 1.24 / 1.34 BW).
 
 The half stride is solved on 160 nodes (h = 3.2 ms at 1.3 m/s), in two meshes: first on

@@ -28,10 +28,20 @@ How it is computed
     check both to 1e-9). The per-frame loop makes one Pinocchio call into a preallocated array;
     everything else is vectorised numpy over frames.
 
-    Segment CoM accelerations follow from Newton's law on each segment with the transmitted forces
-    (``m a_com = F_in - sum F_out + m g + F_ext``): an identity of the recursion, checked in the
-    tests against ``pin.getFrameClassicalAcceleration``. Angular accelerations are the sums of the
-    joint accelerations along the chain (planar).
+    Segment CoM accelerations follow from Newton's law on each segment with the forces the motion
+    alone needs (``m a_com = F_in - sum F_out + m g``, the recursion without the loads): an identity
+    of the recursion, checked in the tests against ``pin.getFrameClassicalAcceleration``. Angular
+    accelerations are the sums of the joint accelerations along the chain (planar).
+
+Filtering the loads' contribution
+    ``load_filter`` (a function of arrays with time on the first axis, e.g. a low-pass filter) is
+    applied to the loads' part ``J(q)^T w`` of every joint's generalised force, frame by frame
+    computed from unfiltered loads, before it is subtracted: ``tau = rnea(q, v, a) - filter(J^T w)``.
+    Since ``tau`` is linear in the loads, filtering that part filters the loads' effect on each
+    joint, lever arms included. Filtering the wrench instead and applying it at the joints'
+    positions multiplies two filtered factors, ``p_joint(t)`` and ``F(t)``, which differs from the
+    filtered product where the force changes fast while the joint moves (a heel strike under a hip
+    moving at walking speed; :mod:`gaitdyn.moments.pipeline`).
 """
 
 from __future__ import annotations
@@ -185,7 +195,7 @@ class InverseDynamics:
             pos[:, k, 1] = base[..., 1] + sp * t[:, 0] + cp * t[:, 1]
         return pos
 
-    def __call__(self, q, v, a, contacts=()) -> InverseDynamicsResult:
+    def __call__(self, q, v, a, contacts=(), *, load_filter=None) -> InverseDynamicsResult:
         """Run inverse dynamics over all frames; see :func:`inverse_dynamics`."""
         model, st = self.model, self.structure
         q = as_frames("q", q, model.nq)
@@ -215,36 +225,34 @@ class InverseDynamics:
             rel[:, k] = np.arctan2(qx[:, 4 * k + 3], qx[:, 4 * k + 2]) if kind == PLANAR else q[:, st.idx_q[k]]
         theta = (rel + st.placement_angle) @ st.support.T
         c, s = np.cos(theta), np.sin(theta)
+        # Newton on each segment with the forces the motion alone needs: m a = F_in - sum F_children + m g
+        motion = self._world_forces(gen, c, s)
+        net = motion.copy()
+        for k in range(nb):
+            for ch in self._children[k]:
+                net[:, k] -= motion[:, ch]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            acc = net / st.masses[None, :, None] + model.gravity.linear[None, None, :]
         if resolved:
             # J^T w of each load, joint by joint along its support: the world wrench about the origin
             # moved to the joint origin p_k and turned into the joint's local axes
             pos = self._joint_positions(q, c, s)
+            loads = np.zeros_like(gen)
             for jid, w in resolved:
                 for k in np.flatnonzero(st.support[jid - 1]):
-                    gen[:, 3 * k] -= c[:, k] * w[:, 0] + s[:, k] * w[:, 1]
-                    gen[:, 3 * k + 1] -= -s[:, k] * w[:, 0] + c[:, k] * w[:, 1]
-                    gen[:, 3 * k + 2] -= w[:, 5] - (pos[:, k, 0] * w[:, 1] - pos[:, k, 1] * w[:, 0])
-        fxl, fyl, mz = gen[:, 0::3], gen[:, 1::3], gen[:, 2::3]
-        forces = np.zeros((n, nb, 3))
-        forces[:, :, 0] = c * fxl - s * fyl
-        forces[:, :, 1] = s * fxl + c * fyl
+                    loads[:, 3 * k] += c[:, k] * w[:, 0] + s[:, k] * w[:, 1]
+                    loads[:, 3 * k + 1] += -s[:, k] * w[:, 0] + c[:, k] * w[:, 1]
+                    loads[:, 3 * k + 2] += w[:, 5] - (pos[:, k, 0] * w[:, 1] - pos[:, k, 1] * w[:, 0])
+            gen -= loads if load_filter is None else np.asarray(load_filter(loads), float).reshape(loads.shape)
+        forces = self._world_forces(gen, c, s)
         residual = np.zeros((n, 3))
         if st.has_root:
             residual[:, :2] = forces[:, 0, :2]
-            residual[:, 2] = mz[:, 0]
-        # Newton on each segment: m a = F_in - sum F_children + m g + F_ext
-        net = forces.copy()
-        for k in range(nb):
-            for ch in self._children[k]:
-                net[:, k] -= forces[:, ch]
-        for jid, w in resolved:
-            net[:, jid - 1] += w[:, :3]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            acc = net / st.masses[None, :, None] + model.gravity.linear[None, None, :]
+            residual[:, 2] = gen[:, 2]
         alpha = a[:, st.rot_v] @ st.support.T
         return InverseDynamicsResult(
             joint_names=self.joint_names,
-            moments=mz[:, self._rev],
+            moments=gen[:, 2::3][:, self._rev],
             residual=residual,
             reaction_joint_names=st.joint_names,
             reaction_forces=forces,
@@ -254,8 +262,19 @@ class InverseDynamics:
             inertial_torques=alpha * st.izz,
         )
 
+    @staticmethod
+    def _world_forces(gen, c, s):
+        """The joints' transmitted forces in world axes, (N, nb, 3), from the reaction model's
+        generalised forces (local ``fx, fy`` per joint) and the absolute segment angles."""
+        fxl, fyl = gen[:, 0::3], gen[:, 1::3]
+        out = np.zeros((*fxl.shape, 3))
+        out[..., 0] = c * fxl - s * fyl
+        out[..., 1] = s * fxl + c * fyl
+        return out
 
-def inverse_dynamics(model: pin.Model, q, v, a, contacts: list[ContactLoad] | tuple = ()) -> InverseDynamicsResult:
+
+def inverse_dynamics(model: pin.Model, q, v, a, contacts: list[ContactLoad] | tuple = (), *,
+                     load_filter=None) -> InverseDynamicsResult:
     """Inverse dynamics of a trial: joint moments, residual, reactions and segment accelerations.
 
     Parameters
@@ -272,6 +291,10 @@ def inverse_dynamics(model: pin.Model, q, v, a, contacts: list[ContactLoad] | tu
     contacts : sequence of ContactLoad
         External loads (ground reactions) in world coordinates, any number (one per foot or plate);
         NaN or zero rows when unloaded.
+    load_filter : callable, optional
+        Applied to the loads' contribution ``J(q)^T w`` (an array of shape (N, ...), time first)
+        before it is subtracted (see the module docstring); e.g. ``lambda x: butter(x, rate)``.
+        The frames must then be evenly spaced in time. None: the loads as they are.
 
     Returns
     -------
@@ -300,7 +323,7 @@ def inverse_dynamics(model: pin.Model, q, v, a, contacts: list[ContactLoad] | tu
     >>> r.residual.round(6).tolist()  # the hip must push down 100 N and hold -5 N m
     [[0.0, -100.0, -5.0]]
     """
-    return InverseDynamics(model)(q, v, a, contacts)
+    return InverseDynamics(model)(q, v, a, contacts, load_filter=load_filter)
 
 
 def clinical_moments(result: InverseDynamicsResult, *, body_mass: float | None = None) -> dict[str, np.ndarray]:
