@@ -71,21 +71,29 @@ def test_refusals_name_the_problem(tmp_path):
         read_trc_grf(trc, short)
 
 
-def test_a_force_on_a_raised_ground_has_its_centre_of_pressure_where_it_acts(tmp_path):
-    """A constant force applied at a point 5 cm above the ground plane y = 0 (a raised walkway):
-    the centre of pressure, filtered or not, is that point. Taking the moment about the origin
-    for one about the ground's point would move it by 5 cm x Fx / Fy = 7.1 mm."""
+def _constant_force(tmp_path, point, marker=None):
+    """A TRC (one marker, 100 Hz, 1 s) and a 2000 Hz MOT of a constant right-foot force
+    (100, 700, 0) N at ``point``."""
     from gaitdyn.mocap.opensim import Table, write_sto, write_trc
 
     t_force, t_mark = np.arange(2001) / 2000.0, np.arange(101) / 100.0
-    point = np.array([0.3, 0.05, 0.1])
     cols = [f"ground_force_r_v{a}" for a in "xyz"] + [f"ground_force_r_p{a}" for a in "xyz"] + \
         [f"ground_torque_r_{a}" for a in "xyz"]
     data = np.tile(np.r_[100.0, 700.0, 0.0, point, 0.0, 0.0, 0.0], (len(t_force), 1))
     write_sto(tmp_path / "grf.mot", Table(cols, t_force, data))
-    write_trc(tmp_path / "m.trc", {"M": np.tile([0.0, 1.0, 0.0], (len(t_mark), 1))}, t_mark, rate=100.0)
+    marker = np.tile([0.0, 1.0, 0.0], (len(t_mark), 1)) if marker is None else marker
+    write_trc(tmp_path / "m.trc", {"M": marker}, t_mark, rate=100.0)
+    return tmp_path / "m.trc", tmp_path / "grf.mot"
+
+
+def test_a_force_on_a_raised_ground_has_its_centre_of_pressure_where_it_acts(tmp_path):
+    """A constant force applied at a point 5 cm above the ground plane y = 0 (a raised walkway):
+    the centre of pressure, filtered or not, is that point. Taking the moment about the origin
+    for one about the ground's point would move it by 5 cm x Fx / Fy = 7.1 mm."""
+    point = np.array([0.3, 0.05, 0.1])
+    trc, grf = _constant_force(tmp_path, point)
     for cutoff in (None, 6.0):
-        plate = read_trc_grf(tmp_path / "m.trc", tmp_path / "grf.mot", cutoff=cutoff).forceplates[0]
+        plate = read_trc_grf(trc, grf, cutoff=cutoff).forceplates[0]
         assert np.allclose(plate.cop, point, atol=1e-9), cutoff
         if cutoff is not None:
             assert np.allclose(plate.unfiltered.cop, point, atol=1e-9)
@@ -106,3 +114,18 @@ def test_a_filtered_force_keeps_its_unfiltered_load_as_frame_means_with_the_file
         impulse = np.trapezoid(fy, table.time[span])
         assert np.sum(plate.unfiltered.vertical_force) / trial.point_rate == pytest.approx(impulse, rel=2e-3)
         assert plate.unfiltered.filtered_hz is None and plate.unfiltered.side == plate.side
+
+
+def test_trimming_the_frames_without_markers_trims_the_unfiltered_load_too(tmp_path):
+    """Frames cut where a marker is missing at the trial's start go from the filtered load and
+    from the unfiltered one kept beside it (their frames stay the markers')."""
+    from gaitdyn.mocap.gaps import trim_to_valid
+
+    marker = np.tile([0.0, 1.0, 0.0], (101, 1))
+    marker[:7] = np.nan
+    trc, grf = _constant_force(tmp_path, [0.3, 0.0, 0.1], marker)
+    trial = read_trc_grf(trc, grf, cutoff=6.0)
+    trimmed = trim_to_valid(trial, ["M"])
+    plate, full = trimmed.forceplates[0], trial.forceplates[0]
+    assert trimmed.n_frames == 94 and len(plate.unfiltered.force) == len(plate.force) == 94
+    assert np.array_equal(plate.unfiltered.force, full.unfiltered.force[7:])

@@ -164,6 +164,13 @@ def fill_trial_gaps(trial, /, *, max_gap=0.1, on_long="raise", edges="raise", la
     return dataclasses.replace(trial, markers=markers), report
 
 
+def _frames(plate, a: int, b: int):
+    """The plate's per-frame loads (and its unfiltered ones, where kept) over frames ``a:b``."""
+    return dataclasses.replace(plate, force=plate.force[a:b], moment=plate.moment[a:b],
+                               free_moment=plate.free_moment[a:b], cop=plate.cop[a:b],
+                               unfiltered=None if plate.unfiltered is None else _frames(plate.unfiltered, a, b))
+
+
 def trim_to_valid(trial, /, labels):
     """Crop a trial to the frames between the first and last where all ``labels`` are seen.
 
@@ -189,8 +196,7 @@ def trim_to_valid(trial, /, labels):
         if p.fine_time is not None:  # the samples of the kept frames' periods
             keep = (p.fine_time >= t0 - half) & (p.fine_time < t1 + half)
             fine = dict(fine_time=p.fine_time[keep], fine_vertical=p.fine_vertical[keep])
-        plates.append(dataclasses.replace(p, force=p.force[a:b], moment=p.moment[a:b],
-                                          free_moment=p.free_moment[a:b], cop=p.cop[a:b], **fine))
+        plates.append(dataclasses.replace(_frames(p, a, b), **fine))
     ratio = (trial.analog_rate or trial.point_rate) / trial.point_rate
     ra, rb = int(round(a * ratio)), int(round(b * ratio))
     return dataclasses.replace(

@@ -188,6 +188,7 @@ class ForcePlate:
             free_moment=self.free_moment @ rot.T,
             cop=self.cop @ rot.T,
             corners=self.corners @ rot.T,
+            unfiltered=None if self.unfiltered is None else self.unfiltered.rotated(rot),
         )
 
 

@@ -123,19 +123,26 @@ def assign_plates(plates, lm: dict, rate: float, *, sides=("Right", "Left")) -> 
     grounded = {s: np.linalg.norm(np.gradient(mids[s][:, [0, 2]], axis=0), axis=1) * rate < 0.5 for s in sides}
     any_load = False
     for k, plate in enumerate(plates):
-        for a, b in runs(plate.loaded & np.isfinite(plate.cop).all(axis=1)):
+        loaded = _loaded(plate)
+        unfiltered = None if not raw or plate.unfiltered is None else (plate.unfiltered, _loaded(plate.unfiltered))
+        for a, b in runs(loaded):
             any_load = True
             sl = slice(a, b + 1)
             side, crowded = _foot_on(plate, sl, mids, grounded, sides)
-            sums[side].add(plate, sl)
-            if raw and plate.unfiltered is not None:
-                raw[side].add(plate.unfiltered, sl)
+            sums[side].add(plate, sl, loaded[sl])
+            if unfiltered is not None:
+                raw[side].add(unfiltered[0], sl, unfiltered[1][sl])
             contacts[side].append((k, int(a), int(b), bool((not crowded) and a > 0 and b < n - 1)))
             if crowded:
                 shared[side].append((k, int(a), int(b)))
     if not any_load:
         raise NoGaitCycleError("no force plate is ever loaded above its threshold: no plate contact in this trial")
     return {s: sums[s].loads(contacts[s], shared[s], raw[s].loads() if raw else None) for s in sides}
+
+
+def _loaded(plate) -> np.ndarray:
+    """Frames where the plate is loaded and its centre of pressure known."""
+    return plate.loaded & np.isfinite(plate.cop).all(axis=1)
 
 
 class _Sums:
@@ -145,9 +152,9 @@ class _Sums:
         self.force, self.free, self.weighted, self.weight = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)), \
             np.zeros(n)
 
-    def add(self, plate, sl: slice) -> None:
-        """Add ``plate``'s load over the frames of ``sl`` where it is loaded."""
-        idx = np.arange(sl.start, sl.stop)[(plate.loaded & np.isfinite(plate.cop).all(axis=1))[sl]]
+    def add(self, plate, sl: slice, on: np.ndarray) -> None:
+        """Add ``plate``'s load over the frames of ``sl`` where ``on`` (its loaded frames there)."""
+        idx = np.arange(sl.start, sl.stop)[on]
         self.force[idx] += plate.force[idx]
         self.free[idx] += np.nan_to_num(plate.free_moment[idx])
         self.weight[idx] += plate.force[idx, 1]
