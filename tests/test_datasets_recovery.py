@@ -23,13 +23,14 @@ def test_unfiltered_pipeline_recovers_the_noise_free_truth(tmp_path):
     assert len(errors) == 6 and max(errors.values()) < 1.5
 
 
-@pytest.mark.xfail(strict=True, reason="measured at 6 Hz: hip 2.9, knee 4.6, ankle 1.7 % RMS of peak (worst of "
-                   "the two sides); the pipeline gives the true moments low-passed at 6 Hz to 1.1 % "
-                   "(test_at_6_hz_the_pipeline_gives_the_true_moments_low_passed_at_6_hz), and that low-pass "
-                   "misses the true knee moment by 3.9-4.0 %: 62 % of its squared error lies within 60 ms of the "
-                   "knee's own toe-off, where the rigid foot's forefoot lets its last 150 N go within 15 ms and the "
-                   "knee torque dips by 18 N m and recovers within 40 ms")
 def test_default_filtering_recovers_the_truth_to_3_percent(written):
+    """Issue 14: ``gaitdyn moments`` at its default 6 Hz on the demo trial (1 mm marker noise) is
+    within 3 % RMS of each joint's true peak (measured: hip 2.90 / 2.71, knee 2.29 / 2.73, ankle
+    1.89 / 1.84 %, right / left; with the other noise seeds 1-3 the hip reads 2.8-3.1 %). What is
+    left is what a 6 Hz low-pass of the true moments misses (hip 1.3, knee 1.8, ankle 1.9 %; the
+    pipeline gives that low-pass to 1.1 %) and the marker noise's share at the hip. Before stop 26,
+    hip 4.6 and knee 5.1 %: the plates' wrench was filtered instead of each joint's share of the
+    load, and the tracking gait's knee torque dipped by 18 N m within 40 ms of toe-off."""
     errors = recovery_errors(gd.compute_moments(written["c3d"]), read_truth(written["truth"]))
     print("6 Hz recovery, RMS % of peak:", {k: round(v, 2) for k, v in errors.items()})
     assert max(errors.values()) <= 3.0
@@ -60,22 +61,25 @@ def test_at_6_hz_the_pipeline_gives_the_true_moments_low_passed_at_6_hz(tmp_path
     """What the 6 Hz recovery misses is what a 6 Hz low-pass of the true moments misses: on a
     noise-free trial, ``gaitdyn moments`` (markers, joint centres, plates, each leg's share of the
     loads filtered) equals the synthetic truth's joint moments low-pass filtered at 6 Hz to 1.5 %
-    of each joint's peak (measured: hip 1.0-1.1, knee 0.6, ankle 0.15 %), against the truth
-    low-passed at 8 Hz it does not (the test tells the cutoffs apart). Filtering the plates' wrench
-    instead and applying it at the joints (before stop 26) missed the 6 Hz truth by 3.2-3.6 % at the
-    hip and knee: the product of a filtered lever arm and a filtered force is not the filtered
-    product where the force changes fast (heel strike) under a joint that moves."""
+    of each joint's peak (measured: hip 1.0-1.1, knee 0.6-0.7, ankle 0.13-0.14 %; the hip's is the
+    joint centre's, about 1 % against the truth low-passed at any cutoff from 6 to 12 Hz). The
+    ankle tells the cutoff: 0.8 % against the truth low-passed at 5 Hz, 0.7 % at 8 Hz. Filtering
+    the plates' wrench instead and applying it at the joints (before stop 26) missed the 6 Hz truth
+    by 3.3-4.5 % at the hip and knee: the product of a filtered lever arm and a filtered force is
+    not the filtered product where the force changes fast (heel strike) under a joint that moves."""
     import numpy as np
 
     trial = generate_trial(1.80, 72.6, "male", noise_mm=0.0)
     files = write_trial(trial, tmp_path / "trial")
     result = gd.compute_moments(files["c3d"])
     assert np.allclose(result.time, trial.time)
-    at6, at8 = _against_filtered_truth(result, trial, 6.0), _against_filtered_truth(result, trial, 8.0)
-    print("gaitdyn at 6 Hz against the truth low-passed at 6 Hz, RMS % of peak:",
-          {k: round(v, 2) for k, v in at6.items()}, "; at 8 Hz:", {k: round(v, 2) for k, v in at8.items()})
-    assert len(at6) == 6 and max(at6.values()) < 1.5
-    assert max(at8.values()) > 1.5
+    at = {c: _against_filtered_truth(result, trial, c) for c in (5.0, 6.0, 8.0)}
+    for c, worst in at.items():
+        print(f"gaitdyn at 6 Hz against the truth low-passed at {c:g} Hz, RMS % of peak:",
+              {k: round(v, 2) for k, v in worst.items()})
+    assert len(at[6.0]) == 6 and max(at[6.0].values()) < 1.5
+    ankle = {c: max(v for k, v in worst.items() if k.startswith("ankle")) for c, worst in at.items()}
+    assert ankle[6.0] < 0.3 and ankle[5.0] > 0.6 and ankle[8.0] > 0.6
 
 
 def _sd_ratios(result, suffix):

@@ -74,12 +74,14 @@ def test_every_kinetic_cycle_is_in_the_normal_ranges(name):
         assert 55 <= stance <= 67, f"{where}: stance {stance:.1f} %"
 
 
-#: Contacts whose steepest moment change lies in the first 5 % of stance (measured, N m/kg per frame).
+#: Contacts whose steepest moment change lies in the first 5 % of stance (measured, N m/kg per frame;
+#: with the plates' wrench filtered instead of each joint's share, before stop 26: 0.122 against 0.089,
+#: 0.216 / 0.130 and 0.123 / 0.101, 0.279 / 0.236 and 0.215 / 0.197).
 STEEPEST_AT_STRIKE = {
-    "vicon_cgm24": "left hip 0.122 at the strike frame against 0.089 later (100 Hz)",
-    "motion_analysis": "hip at the strike frame: right 0.216 against 0.130, left 0.123 against 0.101 (60 Hz)",
-    "type2a": "knee one frame after the strike: right 0.279 against 0.236, left 0.215 against 0.197 (60 Hz)",
-    "type4a": "knee one frame after the strike: right 0.278 against 0.235, left 0.215 against 0.196 (60 Hz)",
+    "vicon_cgm24": "left hip 0.107 at the strike frame against 0.095 later (100 Hz)",
+    "motion_analysis": "hip at the strike frame: right 0.198 against 0.123, left 0.112 against 0.095 (60 Hz)",
+    "type2a": "knee one frame after the strike: right 0.252 against 0.212, left 0.199 against 0.172 (60 Hz)",
+    "type4a": "knee one frame after the strike: right 0.251 against 0.211, left 0.199 against 0.171 (60 Hz)",
 }
 
 

@@ -113,8 +113,8 @@ def test_fore_aft_force_brakes_then_propels_with_one_zero_crossing(figures):
     assert figures["fore_aft_zero_crossings"] == 1
 
 
-@pytest.mark.xfail(strict=True, reason="measured: -0.68 N m/kg at 11 % (the band's floor there -0.27): the load "
-                   "reaches 1.1 BW by 8 % while the forefoot is still off the ground (it lands at 13.1 %; Winter's "
+@pytest.mark.xfail(strict=True, reason="measured: -0.64 N m/kg at 10 % (the band's floor there -0.29): the load "
+                   "reaches 1.0 BW by 8 % while the forefoot is still off the ground (it lands at 12.7 %; Winter's "
                    "foot is flat from 14 %), on the heel point, which lies 6 cm behind the ankle with the sole flat; "
                    "a third contact point on the heel pad gave -0.54 to -0.67 (40 nodes)")
 def test_the_ankle_dorsiflexor_moment_of_the_loading_response_is_in_the_normative_band(figures):
@@ -221,15 +221,19 @@ def test_tracking_gait_against_an_independent_normative_set(figures):
     assert out["hip"][0] >= 0.9 and -15.0 <= out["hip"][1] <= -5.0
 
 
-def test_a_gait_the_coarse_mesh_cannot_solve_is_solved_from_twice_its_nodes(reference, tracking):
-    """At 1.6 m/s the 40-node mesh of this subject stops at an "acceptable" point, not an optimum:
-    the coarse solve is redone on 80 nodes, and the 160-node gait converges, still walking as the
-    tracking gait does (one fore-aft zero crossing, stance 58-64 %, a longer stride than at 1.3 m/s)."""
+def test_a_faster_tracking_gait_takes_longer_strides_and_a_shorter_stance(reference, tracking, figures):
+    """At 1.6 m/s the same subject's tracking gait converges and walks as faster walking does (Winter
+    2009: stride length grows and the stance's share of the cycle shrinks with speed): a longer
+    stride and a shorter stance than at 1.3 m/s (measured: 1.41 against 1.37 m, 57.2 against
+    58.4 %), one fore-aft zero crossing, braking and propulsion of 0.1-0.3 BW (0.16, 0.20)."""
     from gaitdyn.optimal.figures import gait_figures
 
     sol = solve_tracking(segment_parameters(1.80, 72.6, "male"), 1.6, reference=reference)
-    assert sol.stats["status"] == "Solve_Succeeded" and sol.stats["coarse"]["n_nodes"] == 80
-    figures = gait_figures(sol, reference)
-    print(f"\n1.6 m/s: stance {figures['stance_percent']:.1f} %, stride {sol.stride_length:.2f} m")
-    assert figures["fore_aft_zero_crossings"] == 1 and 58 <= figures["stance_percent"] <= 64
-    assert sol.stride_length > tracking.stride_length
+    assert sol.stats["status"] == "Solve_Succeeded"
+    fast = gait_figures(sol, reference)
+    print(f"\n1.6 m/s: stance {fast['stance_percent']:.1f} % (1.3 m/s: {figures['stance_percent']:.1f}), stride "
+          f"{sol.stride_length:.3f} m (1.3 m/s: {tracking.stride_length:.3f}), braking {fast['braking_bw']:.2f}, "
+          f"propulsion {fast['propulsion_bw']:.2f} BW")
+    assert fast["fore_aft_zero_crossings"] == 1
+    assert 0.1 <= fast["braking_bw"] <= 0.3 and 0.1 <= fast["propulsion_bw"] <= 0.3
+    assert sol.stride_length > tracking.stride_length and fast["stance_percent"] < figures["stance_percent"]

@@ -210,7 +210,7 @@ def generate_trial(height: float = 1.80, mass: float = 72.6, sex: str = "male", 
     --------
     >>> tr = generate_trial(n_cycles=1, noise_mm=0.0)
     >>> tr.q.shape[1], len(tr.joint_names), round(tr.params["step_length"], 3)
-    (10, 6, 0.675)
+    (10, 6, 0.683)
     """
     _check_inputs(height, mass, speed, n_cycles, rate, analog_ratio, noise_mm)
     sol = walking_solution(float(height), float(mass), str(sex), float(speed))

@@ -49,7 +49,7 @@ def walking_solution(height: float, mass: float, sex: str, speed: float):
     --------
     >>> sol = walking_solution(1.80, 72.6, "male", 1.3)
     >>> round(sol.stride_time, 2), sol.stats["status"]
-    (1.04, 'Solve_Succeeded')
+    (1.05, 'Solve_Succeeded')
     """
     from gaitdyn.optimal.solution import WalkingSolution
 

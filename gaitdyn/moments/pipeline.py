@@ -23,12 +23,12 @@ Steps (each a library call of :mod:`gaitdyn.mocap` or :mod:`gaitdyn.dynamics`):
    ``load_filter="joint"`` each joint's share ``J(q)^T w`` is computed from the plates' unfiltered
    loads frame by frame and then low-passed at the cutoff, so that the moments are the true ones
    low-passed: on the synthetic gait lab's noise-free trial they equal its true moments filtered
-   at 6 Hz to 1.1 % of the peak at the hip, 0.6 % at the knee and 0.15 % at the ankle. Filtering the
+   at 6 Hz to 1.1 % of the peak at the hip, 0.6 % at the knee and 0.14 % at the ankle. Filtering the
    wrench instead and applying it at the joints (``load_filter="wrench"``) multiplies the filtered
    lever arm ``x_cop - x_joint`` by the filtered force where both change: at heel strike the hip
    moves forward at walking speed as the load rises, and the product of the two low-passes
-   misses the low-passed product by 10-16 N m there (3.3 % of the hip's peak and 3.6 % of the
-   knee's over the cycle). Its moments are, in exchange, the inverse dynamics of the reported
+   misses the low-passed product by 10-16 N m there (3.3-3.4 % of the hip's peak and 4.4-4.5 % of
+   the knee's over the cycle). Its moments are, in exchange, the inverse dynamics of the reported
    (filtered) ground reaction and kinematics, which ``grf.mot`` and ``ik.mot`` carry to OpenSim;
    with the default they differ from those by up to that much at heel strike and toe-off.
    The reported ground reaction and centre of pressure are the filtered wrench's either way;

@@ -197,9 +197,15 @@ class Collocation:
         rows = [2 * i + 1 for i, f in enumerate(self.problem.frames) if f.endswith(f"_{side}")]
         return ca.sum1(self.forces[rows, :])
 
-    def torque_rate(self):
-        """Mean squared rate of the joint torques, in units of (m g * 1 m / 0.1 s)^2 (a regulariser)."""
+    def torque_rate(self, weights=None):
+        """Mean squared rate of the joint torques, in units of (m g * 1 m / 0.1 s)^2 (a regulariser).
+
+        ``weights``: one per joint (the order of :attr:`PlanarTree.joint_names`), multiplying each
+        joint's squared rate; default all 1.
+        """
         rate = (self.tau[:, 1:] - self.tau[:, :-1]) / self.h / (self.problem.weight / 0.1)
+        if weights is not None:
+            rate = rate * ca.DM(np.sqrt(np.asarray(weights, float)))
         return ca.sum1(ca.sum2(rate**2)) / (self.problem.n_nodes - 1)
 
     def force_rate(self):

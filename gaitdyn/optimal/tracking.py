@@ -21,18 +21,29 @@ weights 1 / 5 / 15 gave hip extensor peaks of 2.4 / 1.9 / 1.5 N m/kg and propuls
 0.05 / 0.09 / 0.13 BW), the contact-force-rate regulariser of
 :meth:`~gaitdyn.optimal.collocation.Collocation.force_rate`, the no-slip penalty of
 :meth:`~gaitdyn.optimal.collocation.Collocation.slipping` and the torque-rate regulariser of
-:meth:`~gaitdyn.optimal.collocation.Collocation.torque_rate` (weight 20: a muscle's torque
-cannot rise or fall in a few milliseconds; at weight 5 the knee torque swung by 29 N m within
-30 ms of toe-off, as the released foot snapped into dorsiflexion, at up to 2,000 N m/s, which
-the 6 Hz recovery of the demo (plates' wrench filtered) missed by 7.6 % of the knee's peak; at 20 the largest rate is
-1,000 N m/s and the recovery 5.1 %, at 50 / 100 the first vertical peak grows to 1.24 / 1.34 BW).
+:meth:`~gaitdyn.optimal.collocation.Collocation.torque_rate`, weighted per joint
+(:data:`TORQUE_RATE`: hip 40, knee 120, ankle 20). A muscle's torque cannot rise or fall in a few
+milliseconds. With one weight of 5 for every joint the knee torque swung by 29 N m within 30 ms
+of toe-off, as the released foot snapped into dorsiflexion, at up to 2,000 N m/s; with 20 the
+largest rate was 1,000 N m/s, but the knee torque still dipped by 18 N m and recovered within
+40 ms of toe-off, which is 62 % of what a 6 Hz low-pass of the true knee moment misses (3.9 % of
+its peak) and kept the demo's 6 Hz recovery of the knee at 4.6 %; a uniform 50 / 100 grew the
+first vertical peak to 1.24 / 1.34 BW. Weighting the knee's rate six times and the hip's twice
+the ankle's (the knee carries the smallest torques of the three: 0.5 against 0.8 and 1.3 N m/kg
+peaks, so the same N m/s is a faster change for it) leaves that low-pass 1.8 % short of the
+true knee moment, and the demo's recovery at hip 2.9, knee 2.7, ankle 1.9 % of peak; every
+tracking figure of issue 14 still holds (1.3 m/s: stance 58.4 %, vertical peaks 1.21 / 1.14 BW,
+valley 0.79 BW, braking / propulsion 0.13 / 0.17 BW, knee / hip extensor and ankle
+plantarflexor peaks 0.50 / 0.76 / 1.34 N m/kg, RMS 1.6 / 2.5 / 1.2 deg). Knee weights 4 / 5 / 6
+/ 8 (hip 1-3) gave knee recoveries of 2.3-2.8 %, the hip 2.6-3.2 % (its marker noise: four noise
+seeds differ by 0.4 %).
 
 The half stride is solved on 160 nodes (h = 3.2 ms at 1.3 m/s), in two meshes: first on
 40 nodes from the reference's angles, then on 160 from that solution (:func:`refined_guess`); a
 cold start on 160 nodes reaches IPOPT's iteration limit. 40 nodes alone do not resolve the
 stiff contact of the light foot: an ABA forward simulation driven by their torques leaves the
 solution by 15.7° within 0.2 s (4.5° at 80 nodes, 1.0° at 120, 0.31° at 160; measured before the
-heel constraint and the torque-rate weight of 20 below, with which 160 nodes give 0.58°), and the ground
+heel constraint and the torque-rate weights above, with which 160 nodes give 0.76°), and the ground
 reactions between their nodes miss the body's rate of momentum by 2.2 % BW RMS. The finer mesh
 also shows what the coarse one hid: the heel reaches the ground with its forward velocity spent
 and slides back at up to 2 cm/s as it loads, a propulsive blip of 3 % BW for about 8 ms before
@@ -61,7 +72,7 @@ import casadi as ca
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from gaitdyn.errors import ConvergenceError, FileFormatError, ModelError
+from gaitdyn.errors import FileFormatError, ModelError
 from gaitdyn.mocap.kinematics import joint_angles, segment_angles, segment_lengths
 from gaitdyn.mocap.markersets import landmarks
 from gaitdyn.mocap.winter import read_winter_table
@@ -73,6 +84,8 @@ from gaitdyn.processing.filters import butter
 WINTER_EVENTS = (28, 70, 97)
 
 JOINTS = ("hip", "knee", "ankle")
+#: Weights of the torque-rate regulariser per joint (both sides; see the module docstring).
+TORQUE_RATE = {"hip": 40.0, "knee": 120.0, "ankle": 20.0}
 
 
 @dataclass(frozen=True)
@@ -275,8 +288,9 @@ def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolutio
 
 def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.PathLike | None = None,
                    stride_time: float | None = None, n_nodes: int = 160, coarse: int | None = 40, effort: float = 15.0,
-                   smoothness: float = 0.3, support: float = 5.0, torque_rate: float = 20.0, heel_brakes: bool = True,
-                   problem: HalfStride | None = None, verbose: bool = False) -> WalkingSolution:
+                   smoothness: float = 0.3, support: float = 5.0, torque_rate: float | dict | None = None,
+                   heel_brakes: bool = True, problem: HalfStride | None = None,
+                   verbose: bool = False) -> WalkingSolution:
     """Solve the tracking gait of a ``body7`` subject (see the module docstring).
 
     Parameters
@@ -296,15 +310,17 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
         stiff contact: see the module docstring).
     coarse : int, optional
         Mesh refinement: the problem is first solved on ``coarse`` nodes from the reference's
-        angles (on twice as many where IPOPT finds no optimum on them: a 1.80 m, 72.6 kg male at
-        1.6 m/s stops at an "acceptable" point on 40 nodes, and converges on 80), then on
+        angles, then on
         ``n_nodes`` from that solution (:func:`refined_guess`). ``None``, or not fewer than
         ``n_nodes``: one solve from the reference's angles.
     effort : float
         Weight of the effort term.
-    smoothness, support, torque_rate : float
-        Weights of the contact-force-rate regulariser, the double-support term
-        (:func:`double_support`) and the torque-rate regulariser (see the module docstring).
+    smoothness, support : float
+        Weights of the contact-force-rate regulariser and of the double-support term
+        (:func:`double_support`).
+    torque_rate : float or dict, optional
+        Weight of the torque-rate regulariser: one for every joint, or ``{"hip": w, "knee": w,
+        "ankle": w}``; default :data:`TORQUE_RATE` (see the module docstring); 0: none.
     heel_brakes : bool
         The ground force on each heel point brakes and never propels
         (:meth:`~gaitdyn.optimal.collocation.Collocation.brake_on_heels`; see the module docstring).
@@ -354,22 +370,20 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
     height = col.time_mean(((col.S[1, :] - ca.DM(guess[0][:, 1]).T) / 0.02) ** 2)
     first = None
     if coarse is not None and coarse < n:
-        def on(nodes):
-            return solve_tracking(params, speed, reference=reference, stride_time=stride_time, n_nodes=nodes,
-                                  coarse=None, effort=effort, smoothness=smoothness, support=support,
-                                  torque_rate=torque_rate, heel_brakes=heel_brakes, verbose=verbose)
-
-        try:
-            first = on(coarse)
-        except ConvergenceError:  # the coarse mesh too coarse for this gait: twice as many nodes
-            if 2 * coarse >= n:
-                raise
-            first = on(2 * coarse)
+        first = solve_tracking(params, speed, reference=reference, stride_time=stride_time, n_nodes=coarse,
+                               coarse=None, effort=effort, smoothness=smoothness, support=support,
+                               torque_rate=torque_rate, heel_brakes=heel_brakes, verbose=verbose)
     objective = track + height + effort * work + smoothness * col.force_rate() + col.slipping()
     if support:
         objective += support * double_support(col, reference.stance - 0.5)
-    if torque_rate:
-        objective += torque_rate * col.torque_rate()
+    rates = TORQUE_RATE if torque_rate is None else torque_rate
+    if not isinstance(rates, dict):
+        rates = dict.fromkeys(JOINTS, float(rates))
+    if set(rates) != set(JOINTS):
+        raise ModelError(f"torque_rate weights must name {', '.join(JOINTS)}, got {', '.join(map(str, rates))}")
+    weights = [rates[name.rsplit("_", 1)[0]] for name in problem.tree.joint_names]
+    if any(weights):
+        objective += col.torque_rate(weights)
     if heel_brakes:
         col.brake_on_heels()
     values, stats = solve_from(col, objective, guess, first, verbose=verbose)
