@@ -130,27 +130,35 @@ def test_aba_round_trip(builder, feet):
     assert np.allclose(np.einsum("nij,nj->ni", M, a0) + h, tau, atol=1e-8)
 
 
+def _body7_under_loads(n, seed):
+    """body7, its data, ``n`` random states (q, v, a) and random loads on the right foot and left forefoot."""
+    rng = np.random.default_rng(seed)
+    model = _model(body7)
+    state = _random_state(model, n, rng)
+    return model, model.createData(), state, [_load("foot_r", n, rng), _load("mth_l", n, rng)]
+
+
+def _fext(model, data, loads, i):
+    """Pinocchio's external forces (joint frames) of the loads at frame ``i``, kinematics computed."""
+    fext = pin.StdVec_Force()
+    fext.extend([pin.Force.Zero() for _ in range(model.njoints)])
+    for ld in loads:
+        jid = model.frames[model.getFrameId(ld.frame)].parentJoint
+        f3, p3 = np.r_[ld.force[i], 0.0], np.r_[ld.cop[i], 0.0]
+        fext[jid] = fext[jid] + data.oMi[jid].actInv(pin.Force(f3, np.cross(p3, f3) + ld.moment[i]))
+    return fext
+
+
 def test_matches_pinocchio_fext_and_frame_accelerations():
     """Against pin.rnea with fext in the joint frames, data.f, and getFrameClassicalAcceleration."""
-    rng = np.random.default_rng(3)
     n = 50
-    model = _model(body7)
-    data = model.createData()
-    q, v, a = _random_state(model, n, rng)
-    loads = [_load("foot_r", n, rng), _load("mth_l", n, rng)]
+    model, data, (q, v, a), loads = _body7_under_loads(n, seed=3)
     r = inverse_dynamics(model, q, v, a, loads)
     com_fids = [model.getFrameId(f"{s}_com") for s in r.segment_names]
     worst = 0.0
     for i in range(n):
         pin.forwardKinematics(model, data, q[i], v[i], a[i])
-        fext = pin.StdVec_Force()
-        fext.extend([pin.Force.Zero() for _ in range(model.njoints)])
-        for ld in loads:
-            jid = model.frames[model.getFrameId(ld.frame)].parentJoint
-            f3, p3 = np.r_[ld.force[i], 0.0], np.r_[ld.cop[i], 0.0]
-            world = pin.Force(f3, np.cross(p3, f3) + ld.moment[i])
-            fext[jid] = fext[jid] + data.oMi[jid].actInv(world)
-        tau = pin.rnea(model, data, q[i], v[i], a[i], fext)
+        tau = pin.rnea(model, data, q[i], v[i], a[i], _fext(model, data, loads, i))
         worst = max(worst, np.abs(tau[3:] - r.moments[i]).max(), abs(tau[2] - r.residual[i, 2]))
         for j in range(1, model.njoints):
             fw = data.oMi[j].rotation @ data.f[j].linear
@@ -169,12 +177,8 @@ def test_a_filtered_load_contribution_is_pinocchios_load_share_filtered():
     """``load_filter`` filters the loads' share of every joint force: Pinocchio's ``rnea`` with
     ``fext`` minus ``rnea`` without, filtered frame over frame (here a 5-frame moving mean), added
     to ``rnea`` without; the segment accelerations stay the motion's."""
-    rng = np.random.default_rng(5)
     n = 40
-    model = _model(body7)
-    data = model.createData()
-    q, v, a = _random_state(model, n, rng)
-    loads = [_load("foot_r", n, rng), _load("mth_l", n, rng)]
+    model, data, (q, v, a), loads = _body7_under_loads(n, seed=5)
 
     def mean5(x):
         pad = np.concatenate([x[:1].repeat(2, 0), x, x[-1:].repeat(2, 0)])
@@ -184,14 +188,8 @@ def test_a_filtered_load_contribution_is_pinocchios_load_share_filtered():
     free, share = np.empty((n, model.nv)), np.empty((n, model.nv))
     for i in range(n):
         pin.forwardKinematics(model, data, q[i], v[i], a[i])
-        fext = pin.StdVec_Force()
-        fext.extend([pin.Force.Zero() for _ in range(model.njoints)])
-        for ld in loads:
-            jid = model.frames[model.getFrameId(ld.frame)].parentJoint
-            f3, p3 = np.r_[ld.force[i], 0.0], np.r_[ld.cop[i], 0.0]
-            fext[jid] = fext[jid] + data.oMi[jid].actInv(pin.Force(f3, np.cross(p3, f3) + ld.moment[i]))
         free[i] = pin.rnea(model, data, q[i], v[i], a[i])
-        share[i] = pin.rnea(model, data, q[i], v[i], a[i], fext) - free[i]
+        share[i] = pin.rnea(model, data, q[i], v[i], a[i], _fext(model, data, loads, i)) - free[i]
     expected = free + mean5(share)
     assert np.abs(r.moments - expected[:, 3:]).max() < 1e-9
     assert np.abs(r.residual[:, 2] - expected[:, 2]).max() < 1e-9
