@@ -434,9 +434,13 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
         contacts = {s: foot_contact(pm, state.q, lm[s], loads[s], s.code) for s in legs}
         model_cops.update({s: c.cop for s, c in contacts.items()})
         models[name], states[name] = (urdf, pm), state
+        unfiltered = [foot_contact(pm, state.q, lm[s], loads[s].unfiltered, s.code) for s in legs
+                      if loads[s].unfiltered is not None]
         inverse[name] = _inverse(pm, state, contacts.values(), mass, columns, _load_filter(options, trial.point_rate),
-                                 [foot_contact(pm, state.q, lm[s], loads[s].unfiltered, s.code) for s in legs
-                                  if loads[s].unfiltered is not None])
+                                 unfiltered)
+    if _load_filter(options, trial.point_rate) is not None and any(loads[s].unfiltered is not None for s in all_sides):
+        notes.append(f"each joint's share of the ground reaction low-passed at {options.cutoff:g} Hz (the moments are "
+                     "not the inverse dynamics of grf.mot; --load-filter wrench: they are)")
     columns = {k: v for k, v in columns.items() if parse_column(k).side in sides}
     columns = {**_angle_columns(lm, sides, kind.whole_body, len(trial.time)), **columns,
                **_ground_columns(loads, sides)}
