@@ -34,6 +34,7 @@ from gaitdyn.mocap.opensim import read_sto, read_trc
 from gaitdyn.mocap.plate_filter import filter_wrench
 from gaitdyn.mocap.trial import ForcePlate, Trial, centre_of_pressure
 from gaitdyn.models.safe_xml import parse_untrusted_xml
+from gaitdyn.processing.filters import frame_means
 
 __all__ = ["GroundForce", "external_loads", "ground_forces", "read_trc_grf"]
 
@@ -189,47 +190,6 @@ def _sampled(g: GroundForce, time, cutoff, threshold):
     fs = np.column_stack([np.interp(time, g.time, f[:, k]) for k in range(3)])
     ms = np.column_stack([np.interp(time, g.time, m[:, k]) for k in range(3)])
     return (*at_markers(fs, ms, threshold), unfiltered)
-
-
-def frame_means(source_time, values, time) -> np.ndarray:
-    """Means of ``values`` (sampled at ``source_time``) over each frame of ``time``: ``t ± dt / 2``.
-
-    The trapezoidal integral of ``values``, interpolated at the frames' edges, over each frame's
-    width (clipped to the samples' span): a boxcar over one marker frame, as a C3D's analog samples
-    are brought to the point rate (:mod:`gaitdyn.mocap.c3d`); linear in the number of samples.
-
-    Parameters
-    ----------
-    source_time : ndarray, shape (M,)
-        Increasing, s.
-    values : ndarray, shape (M, K)
-    time : ndarray, shape (N,)
-        Evenly spaced frame times, s.
-
-    Returns
-    -------
-    ndarray, shape (N, K)
-
-    Examples
-    --------
-    >>> t = np.linspace(0.0, 1.0, 1001)
-    >>> frame_means(t, np.column_stack([t, t**2]), np.array([0.25, 0.5, 0.75]))[1].round(5).tolist()
-    [0.5, 0.25521]
-
-    (the mean of ``t^2`` over 0.375-0.625 s: ``(0.625^3 - 0.375^3) / 3 / 0.25``).
-    """
-    values = np.asarray(values, float)
-    cumulative = np.concatenate([np.zeros((1, values.shape[1])), np.cumsum(
-        0.5 * (values[1:] + values[:-1]) * np.diff(source_time)[:, None], axis=0)])
-    half = 0.5 * (float(np.median(np.diff(time))) if len(time) > 1 else 0.0)
-    lo = np.clip(time - half, source_time[0], source_time[-1])
-    hi = np.clip(time + half, source_time[0], source_time[-1])
-    width = hi - lo
-    edges = [np.column_stack([np.interp(x, source_time, c) for c in cumulative.T]) for x in (lo, hi)]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        means = (edges[1] - edges[0]) / width[:, None]
-    point = np.column_stack([np.interp(time, source_time, v) for v in values.T])
-    return np.where(width[:, None] > 0, means, point)
 
 
 def read_trc_grf(trc, grf, *, loads=None, cutoff=None, cop_threshold: float = CONTACT_N):

@@ -149,8 +149,8 @@ class _Sums:
     """A foot's loads summed over plates: forces, free moments, and the CoP's vertical-force weights."""
 
     def __init__(self, n: int):
-        self.force, self.free, self.weighted, self.weight = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)), \
-            np.zeros(n)
+        self.force, self.free, self.weighted = (np.zeros((n, 3)) for _ in range(3))
+        self.weight = np.zeros(n)
 
     def add(self, plate, sl: slice, on: np.ndarray) -> None:
         """Add ``plate``'s load over the frames of ``sl`` where ``on`` (its loaded frames there)."""
@@ -161,6 +161,7 @@ class _Sums:
         self.weighted[idx] += plate.force[idx, 1:2] * plate.cop[idx]
 
     def loads(self, contacts=(), shared=(), unfiltered=None) -> FootLoads:
+        """The sums as :class:`FootLoads` (CoP: the vertical-force-weighted mean; NaN where unloaded)."""
         cop = np.full_like(self.weighted, np.nan)
         on = self.weight > 0
         cop[on] = self.weighted[on] / self.weight[on, None]

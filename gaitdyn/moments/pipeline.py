@@ -427,6 +427,7 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
 
     kind = MODEL_KINDS[options.model]
     models, states, inverse, columns, model_cops = {}, {}, {}, {}, {}
+    load_filter = _load_filter(options, trial.point_rate)
     for name, urdf, legs in kind.builds(params, all_sides, sides):
         pm = load(urdf, gravity=GRAVITY_VECTOR).model
         root, angles = model_segment_angles(lm, pm, side=legs[0])
@@ -436,9 +437,8 @@ def compute_moments(trial, subject=None, options: MomentsOptions | None = None, 
         models[name], states[name] = (urdf, pm), state
         unfiltered = [foot_contact(pm, state.q, lm[s], loads[s].unfiltered, s.code) for s in legs
                       if loads[s].unfiltered is not None]
-        inverse[name] = _inverse(pm, state, contacts.values(), mass, columns, _load_filter(options, trial.point_rate),
-                                 unfiltered)
-    if _load_filter(options, trial.point_rate) is not None and any(loads[s].unfiltered is not None for s in all_sides):
+        inverse[name] = _inverse(pm, state, contacts.values(), mass, columns, load_filter, unfiltered)
+    if load_filter is not None and any(loads[s].unfiltered is not None for s in all_sides):
         notes.append(f"each joint's share of the ground reaction low-passed at {options.cutoff:g} Hz (the moments are "
                      "not the inverse dynamics of grf.mot; --load-filter wrench: they are)")
     columns = {k: v for k, v in columns.items() if parse_column(k).side in sides}

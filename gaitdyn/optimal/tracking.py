@@ -310,9 +310,8 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
         stiff contact: see the module docstring).
     coarse : int, optional
         Mesh refinement: the problem is first solved on ``coarse`` nodes from the reference's
-        angles, then on
-        ``n_nodes`` from that solution (:func:`refined_guess`). ``None``, or not fewer than
-        ``n_nodes``: one solve from the reference's angles.
+        angles, then on ``n_nodes`` from that solution (:func:`refined_guess`). ``None``, or not
+        fewer than ``n_nodes``: one solve from the reference's angles.
     effort : float
         Weight of the effort term.
     smoothness, support : float

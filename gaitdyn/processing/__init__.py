@@ -2,8 +2,9 @@
 
 Time is on the first axis of every signal; any trailing shape is processed in one call.
 
-- :mod:`~gaitdyn.processing.filters`: zero-lag Butterworth, boxcar analog -> point resampling,
-  interpolating resampling and a rate-based :func:`derivative`;
+- :mod:`~gaitdyn.processing.filters`: zero-lag Butterworth, boxcar analog -> point resampling
+  (:func:`resample_to_points`; on samples of other times, :func:`frame_means`), interpolating
+  resampling and a rate-based :func:`derivative`;
 - :mod:`~gaitdyn.processing.derivatives`: central-difference and spline derivatives on sample
   times (:func:`differentiate`);
 - :mod:`~gaitdyn.processing.runs`: the runs of True in a boolean series (:func:`runs`).
@@ -17,7 +18,7 @@ array([0., 2.])
 """
 
 from gaitdyn.processing.derivatives import central_difference, differentiate, spline_derivative
-from gaitdyn.processing.filters import butter, butter_gain, derivative, resample, resample_to_points
+from gaitdyn.processing.filters import butter, butter_gain, derivative, frame_means, resample, resample_to_points
 from gaitdyn.processing.runs import runs
 
 __all__ = [
@@ -26,6 +27,7 @@ __all__ = [
     "central_difference",
     "derivative",
     "differentiate",
+    "frame_means",
     "resample",
     "resample_to_points",
     "runs",

@@ -15,7 +15,7 @@ from gaitdyn.errors import InputShapeError
 from gaitdyn.processing.derivatives import central_difference, spline_derivative
 from gaitdyn.processing.runs import runs
 
-__all__ = ["butter", "butter_gain", "derivative", "resample", "resample_to_points"]
+__all__ = ["butter", "butter_gain", "derivative", "frame_means", "resample", "resample_to_points"]
 
 
 def _as2d(x):
@@ -150,7 +150,8 @@ def resample_to_points(x, ratio, /):
     mean runs over one point period centred on that sample (``ratio`` samples for odd ratios;
     ``ratio + 1`` samples with half weights at both ends for even ratios), so it adds no delay
     and acts as an anti-alias filter with its first zero at the point rate. The ends repeat the
-    edge values. A non-integer ratio falls back to linear interpolation of the boxcar output.
+    edge values. A non-integer ratio falls back to linear interpolation of the boxcar output;
+    samples at times of their own: :func:`frame_means`.
 
     Parameters
     ----------
@@ -185,6 +186,52 @@ def resample_to_points(x, ratio, /):
         idx = np.arange(0, x2.shape[0], ratio)
         out = interpolate.interp1d(np.arange(x2.shape[0]), smooth, axis=0)(idx)
     return out.reshape((out.shape[0],) + shape[1:])
+
+
+def frame_means(source_time, values, time) -> np.ndarray:
+    """Means of ``values`` (sampled at ``source_time``) over each frame of ``time``: ``t ± dt / 2``.
+
+    The trapezoidal integral of ``values``, interpolated at the frames' edges, over each frame's
+    width (clipped to the samples' span): the boxcar of :func:`resample_to_points` for samples
+    whose times are not a whole multiple of the frames' (an OpenSim force file beside its TRC);
+    linear in the number of samples. A frame of zero width (outside the samples) takes the
+    interpolated value.
+
+    Parameters
+    ----------
+    source_time : ndarray, shape (M,)
+        Increasing, s.
+    values : ndarray, shape (M, K)
+    time : ndarray, shape (N,)
+        Evenly spaced frame times, s.
+
+    Returns
+    -------
+    ndarray, shape (N, K)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 1001)
+    >>> frame_means(t, np.column_stack([t, t**2]), np.array([0.25, 0.5, 0.75]))[1].round(5).tolist()
+    [0.5, 0.25521]
+
+    (the mean of ``t^2`` over 0.375-0.625 s: ``(0.625^3 - 0.375^3) / 3 / 0.25``).
+    """
+    values = np.asarray(values, float)
+    cumulative = np.concatenate([np.zeros((1, values.shape[1])), np.cumsum(
+        0.5 * (values[1:] + values[:-1]) * np.diff(source_time)[:, None], axis=0)])
+    half = 0.5 * (float(np.median(np.diff(time))) if len(time) > 1 else 0.0)
+    lo = np.clip(time - half, source_time[0], source_time[-1])
+    hi = np.clip(time + half, source_time[0], source_time[-1])
+    width = hi - lo
+    edges = [np.column_stack([np.interp(x, source_time, c) for c in cumulative.T]) for x in (lo, hi)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        means = (edges[1] - edges[0]) / width[:, None]
+    flat = width <= 0
+    if flat.any():
+        means[flat] = np.column_stack([np.interp(time[flat], source_time, v) for v in values.T])
+    return means
 
 
 def resample(x, /, rate, *, new_rate, kind="linear"):

@@ -244,7 +244,7 @@ class InverseDynamics:
                     loads[:, 3 * k + 1] += -s[:, k] * w[:, 0] + c[:, k] * w[:, 1]
                     loads[:, 3 * k + 2] += w[:, 5] - (pos[:, k, 0] * w[:, 1] - pos[:, k, 1] * w[:, 0])
             gen -= loads if load_filter is None else np.asarray(load_filter(loads), float).reshape(loads.shape)
-        forces = self._world_forces(gen, c, s)
+        forces = self._world_forces(gen, c, s) if resolved else motion
         residual = np.zeros((n, 3))
         if st.has_root:
             residual[:, :2] = forces[:, 0, :2]
