@@ -110,3 +110,26 @@ def test_moments_needs_an_input(args, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     status, _, err = _run(capsys, *args)
     assert status == 2 and len(err.strip().splitlines()) == 1 and not (tmp_path / "x").exists()
+
+
+def test_the_opensim_path_refuses_options_it_cannot_apply_and_applies_its_cutoff(synthetic_files, tmp_path, capsys):
+    """``--ik/--grf/--urdf`` takes its model, coordinates and forces from the files: a height, sex,
+    marker set, load filter or settings file given with them would be ignored, so each is refused
+    (exit 2, one line naming it, nothing written). ``--cutoff`` applies there (the coordinates
+    and forces filtered first): at 4 Hz the moments differ from the files' own."""
+    status, _, err = _run(capsys, "moments", str(synthetic_files["c3d"]), "-o", str(tmp_path / "run"), "--no-plots")
+    assert status == 0, err
+    files = [str(tmp_path / "run" / f) for f in ("ik.mot", "grf.mot", "model.urdf")]
+    base = ["moments", "--ik", files[0], "--grf", files[1], "--urdf", files[2], "--mass", "72.6", "--no-plots"]
+    for extra in (["--height", "1.7"], ["--sex", "female"], ["--load-filter", "wrench"], ["--markers", "isb"],
+                  ["--settings", str(tmp_path / "run" / "settings.json")]):
+        status, _, err = _run(capsys, *base, *extra, "-o", str(tmp_path / "refused"))
+        assert status == 2 and f"{extra[0]} does not apply to --ik" in err, (extra, err)
+        assert len(err.strip().splitlines()) == 1 and not (tmp_path / "refused").exists()
+    for name, extra in (("own", []), ("at4", ["--cutoff", "4"])):
+        status, _, err = _run(capsys, *base, *extra, "-o", str(tmp_path / name))
+        assert status == 0, err
+    own, at4 = (np.genfromtxt(tmp_path / n / "moments.csv", delimiter=",", names=True) for n in ("own", "at4"))
+    both = np.isfinite(own["knee_r_extension_moment_Nm"]) & np.isfinite(at4["knee_r_extension_moment_Nm"])
+    assert both.any()
+    assert np.abs(own["knee_r_extension_moment_Nm"][both] - at4["knee_r_extension_moment_Nm"][both]).max() > 1.0

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from gaitdyn.commands._args import input_file, nonnegative_float, output_folder, positive_float
-from gaitdyn.errors import SubjectParameterError
+from gaitdyn.errors import SettingsError, SubjectParameterError
 from gaitdyn.io import OutputError, output_dir
 from gaitdyn.moments.options import LOAD_FILTERS, MODELS, MomentsOptions, read_settings
 
@@ -16,6 +16,8 @@ _DEFAULTS = {f.name: f.default for f in dataclasses.fields(MomentsOptions)}  # h
 #: The MomentsOptions fields a command-line flag sets (the flag's argparse dest is the field's name).
 OPTION_FLAGS = ("height", "mass", "sex", "table", "model", "markers", "side", "cutoff", "load_filter", "max_gap",
                 "static", "grf", "loads")
+#: Those that apply to the --ik/--grf/--urdf path (:func:`gaitdyn.moments.pipeline.compute_moments_opensim`).
+OPENSIM_FLAGS = ("mass", "cutoff", "grf")
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -81,8 +83,14 @@ def _compute(args, say):
     if args.ik or (args.grf and not args.trial):
         if not (args.ik and args.grf and args.urdf and args.mass):
             raise SubjectParameterError("the OpenSim path needs --ik, --grf, --urdf and --mass")
+        idle = [f"--{k.replace('_', '-')}" for k in (*OPTION_FLAGS, "settings")
+                if k not in OPENSIM_FLAGS and getattr(args, k) is not None]
+        if idle:
+            verb, it = ("does", "it") if len(idle) == 1 else ("do", "them")
+            raise SettingsError(f"{', '.join(idle)} {verb} not apply to --ik/--grf/--urdf (the model, its coordinates "
+                                f"and the forces are given): leave {it} out")
         say("reading OpenSim files and running inverse dynamics ...")
-        return compute_moments_opensim(args.ik, args.grf, args.urdf, mass=args.mass)
+        return compute_moments_opensim(args.ik, args.grf, args.urdf, mass=args.mass, cutoff=args.cutoff)
     base, trial = None, args.trial
     if args.settings:
         settings = read_settings(args.settings)
