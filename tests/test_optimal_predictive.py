@@ -9,6 +9,7 @@ import pytest
 from scipy.signal import find_peaks
 
 from gaitdyn.anthropometry import segment_parameters
+from gaitdyn.errors import ConvergenceError
 from gaitdyn.optimal.figures import _stride_from_strike, gait_figures
 from gaitdyn.optimal.predictive import solve_predictive
 from gaitdyn.optimal.verify import forward_simulation, rnea_check
@@ -17,6 +18,55 @@ from gaitdyn.optimal.verify import forward_simulation, rnea_check
 @pytest.fixture(scope="module")
 def predicted():
     return solve_predictive(segment_parameters(1.80, 72.6, "male"), 1.3)
+
+
+@pytest.fixture(scope="module")
+def slow_and_fast():
+    params = segment_parameters(1.80, 72.6, "male")
+    return solve_predictive(params, 1.0), solve_predictive(params, 1.6)
+
+
+def _solves(sol) -> list[tuple[int, float]]:
+    """(nodes, speed) of every solve that led to ``sol``, first to last."""
+    chain, st = [], sol.stats
+    while st is not None:
+        chain.append(st)
+        st = st.get("coarse")
+    return [(s.get("n_nodes", sol.problem.n_nodes), round(s["speed"], 3)) for s in reversed(chain)]
+
+
+def test_the_predictive_gait_converges_at_1_0_and_1_6_m_s_and_strides_lengthen_with_speed(predicted, slow_and_fast):
+    """Issue 14: 1.0, 1.3 and 1.6 m/s from the same generic guess (solved at 1.3 m/s, then continued
+    in speed on 40 nodes and refined to 80), each dynamically consistent (RNEA at the nodes, ABA
+    over 0.2 s); as in human walking (Winter 2009, ch. 5), a faster gait takes longer strides and
+    spends a smaller share of its cycle in stance."""
+    slow, fast = slow_and_fast
+    assert _solves(slow) == [(40, 1.3), (40, 1.2), (40, 1.1), (40, 1.0), (80, 1.0)]
+    assert _solves(fast) == [(40, 1.3), (40, 1.4), (40, 1.5), (40, 1.6), (80, 1.6)]
+    assert _solves(predicted) == [(40, 1.3), (80, 1.3)]
+    gaits = (slow, predicted, fast)
+    strides = [g.stride_length for g in gaits]
+    stances = [gait_figures(g)["stance_percent"] for g in gaits]
+    print(f"\nstrides {np.round(strides, 3)} m, stance {np.round(stances, 1)} % at 1.0, 1.3, 1.6 m/s")
+    assert strides[0] < strides[1] < strides[2]
+    assert stances[0] > stances[1] > stances[2]
+    for g in (slow, fast):
+        assert g.stats["status"] == "Solve_Succeeded"
+        assert rnea_check(g)["tau_max_abs_Nm"] < 1e-6
+        assert forward_simulation(g, 0.2)["max_angle_error_deg"] < 1.0
+
+
+@pytest.mark.xfail(strict=True, raises=ConvergenceError,
+                   reason="measured: the generic guess at 1.3 m/s stops at an 'acceptable' point after 563 iterations "
+                   "for this subject (before the speed continuation too: 543 at 1.1 m/s); continuing from the "
+                   "1.80 m male's solution in height, mass and then sex fails at the change of sex")
+def test_the_predictive_gait_converges_for_a_1_65_m_60_kg_female_at_1_1_m_s():
+    """Its failure says which solve failed (here the first)."""
+    try:
+        solve_predictive(segment_parameters(1.65, 60.0, "female"), 1.1)
+    except ConvergenceError as exc:
+        assert str(exc).startswith("predictive gait at 1.3 m/s on 40 nodes, from the generic guess: IPOPT ")
+        raise
 
 
 def test_rnea_reproduces_the_predicted_torques_at_the_nodes(predicted):

@@ -8,7 +8,7 @@ from pathlib import Path
 from gaitdyn.errors import ModelError
 
 EXAMPLE = ("Examples: gaitdyn simulate --height 1.80 --mass 72.6 --sex male --speed 1.3 --track winter -o walk; "
-           "gaitdyn simulate --height 1.65 --mass 60 --sex female --speed 1.1 -o predicted")
+           "gaitdyn simulate --height 1.80 --mass 72.6 --sex male --speed 1.0 -o predicted")
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -82,7 +82,7 @@ def run(args) -> int:
 
 
 def solve_summary(sol) -> str:
-    """IPOPT's status, iterations, meshes and seconds of a solution, both solves of a refined one.
+    """IPOPT's status, iterations, meshes and seconds of a solution, every solve that led to it.
 
     Examples
     --------
@@ -92,10 +92,18 @@ def solve_summary(sol) -> str:
     ...                       problem=SimpleNamespace(n_nodes=80))
     >>> solve_summary(sol)
     'Solve_Succeeded in 635 + 80 iterations on 40 and 80 nodes, 25.6 s'
+    >>> sol.stats["coarse"] = {"n_nodes": 40, "iterations": 25, "solve_time_s": 1.0, "speed": 1.1,
+    ...                        "coarse": {"n_nodes": 40, "iterations": 635, "solve_time_s": 20.4, "speed": 1.3}}
+    >>> solve_summary(sol)
+    'Solve_Succeeded in 635 + 25 + 80 iterations on 40 and 80 nodes, 26.6 s (speed continued from 1.3 m/s)'
     """
-    st, first = sol.stats, sol.stats.get("coarse")
-    if first is None:
-        return (f"{st['status']} in {st['iterations']} iterations on {sol.problem.n_nodes} nodes, "
-                f"{st['solve_time_s']:.1f} s")
-    return (f"{st['status']} in {first['iterations']} + {st['iterations']} iterations on {first['n_nodes']} and "
-            f"{sol.problem.n_nodes} nodes, {first['solve_time_s'] + st['solve_time_s']:.1f} s")
+    chain, st = [], sol.stats
+    while st is not None:
+        chain.append(st)
+        st = st.get("coarse")
+    chain.reverse()
+    meshes = [*dict.fromkeys([s["n_nodes"] for s in chain[:-1]] + [sol.problem.n_nodes])]
+    text = (f"{sol.stats['status']} in {' + '.join(str(s['iterations']) for s in chain)} iterations on "
+            f"{' and '.join(map(str, meshes))} nodes, {sum(s['solve_time_s'] for s in chain):.1f} s")
+    speeds = [*dict.fromkeys(s["speed"] for s in chain if "speed" in s)]
+    return text + (f" (speed continued from {speeds[0]:g} m/s)" if len(speeds) > 1 else "")

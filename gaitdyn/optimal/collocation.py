@@ -50,6 +50,9 @@ from gaitdyn.optimal.lagrangian import lagrangian_hessian
 #: Largest tilt of the root segment from upright, rad.
 ROOT_TILT = np.radians(30.0)
 
+#: IPOPT's initial barrier parameter for a warm-started solve (:meth:`Collocation.solve`).
+WARM_BARRIER = 1e-5
+
 
 def _swap_side(name: str) -> str:
     for a, b in (("_r", "_l"), ("_l", "_r")):
@@ -242,8 +245,14 @@ class Collocation:
         self.opti.set_initial(self.Z, np.vstack([np.asarray(s).T, np.asarray(sd).T, np.asarray(sdd).T]))
         self.opti.set_initial(self.T, duration)
 
-    def solve(self, objective, *, verbose: bool = False, max_iter: int = 1000):
+    def solve(self, objective, *, verbose: bool = False, max_iter: int = 1000, warm: bool = False):
         """Minimise ``objective`` with IPOPT (MUMPS); returns (values dict, stats dict).
+
+        ``warm``: the guess is a solution of a neighbouring problem (a coarser mesh, a nearby
+        speed). The barrier parameter then starts at :data:`WARM_BARRIER` and only decreases
+        (IPOPT's monotone strategy): the adaptive rule raises it to about 0.1 in the first
+        iterations, which pushes the iterate off the warm start (measured on the predictive gait
+        at 1.0 m/s, refined from 40 to 80 nodes: the iteration limit, against 76 iterations).
 
         Raises
         ------
@@ -256,6 +265,9 @@ class Collocation:
                 "ipopt": {"print_level": 5 if verbose else 0, "sb": "yes", "max_iter": max_iter, "tol": 1e-8,
                           "constr_viol_tol": 1e-10, "linear_solver": "mumps", "mu_strategy": "adaptive",
                           "mu_oracle": "probing", "nlp_scaling_method": "gradient-based"}}
+        if warm:
+            opts["ipopt"].update({"mu_strategy": "monotone", "mu_init": WARM_BARRIER})
+            del opts["ipopt"]["mu_oracle"]
         opts["hess_lag"] = lagrangian_hessian(opti, self.Z, self.problem.stacked, self.Y)
         opti.solver("ipopt", opts)
         t0 = time.perf_counter()
@@ -272,4 +284,4 @@ class Collocation:
                                    f"{stats['iter_count']} iterations: not a solution")
         values = {k: np.asarray(sol.value(getattr(self, k))) for k in ("S", "SD", "SDD", "T")}
         return values, {"iterations": int(stats["iter_count"]), "solve_time_s": wall,
-                        "status": stats["return_status"], "objective": float(sol.value(objective))}
+                        "status": stats["return_status"], "objective": float(sol.value(objective)), "speed": self.speed}

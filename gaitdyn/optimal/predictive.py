@@ -5,15 +5,28 @@ regulariser ``mean_t sum_j (tau_j' / (m g * 1 m / 0.1 s))^2`` and the contact-fo
 regulariser of :meth:`Collocation.force_rate` and the no-slip penalty of
 :meth:`Collocation.slipping`, under the same collocation, symmetry, contact and
 joint-limit constraints as the tracking problem. The initial guess is generic: sinusoidal hip
-angles of +-0.3 rad, a swing knee flexing to 0.6 rad, the ankle at 0, the HAT upright, the pelvis
-at the height that puts the lowest contact point on the ground and advancing so that the stance
-heel does not slide (which sets the guess's duration); the duration is free in 0.3-0.8 s.
+angles of +-0.3 rad, knee flexion ``0.3 (1 - cos)`` peaking at 0.6 rad at 60 % of the half stride
+(on the leg that starts the half stride in stance: the guess's timing is not a human one), the
+ankle at 0, the HAT upright, the pelvis at the height that puts the lowest contact point on the
+ground and advancing so that the stance heel does not slide (which sets the guess's duration); the
+duration is free in 0.3-0.8 s.
 
-The gait is solved on 40 nodes from that guess, then on 80 from that solution (as the tracking
-gait is refined: :func:`~gaitdyn.optimal.tracking.solve_from`). At 1.3 m/s an ABA forward
-simulation driven by the 40-node torques leaves the solution by 5.1° within 0.2 s, by 0.5° on
-80 nodes (80 iterations, 6 s more) and 0.16° on 120 (500 iterations, 63 s); refined to 160
-nodes, IPOPT reports the problem locally infeasible.
+The guess is solved at :data:`START_SPEED` (1.3 m/s) on 40 nodes; another speed is reached by
+continuation, in steps of at most :data:`SPEED_STEP` (0.1 m/s) on the 40 nodes, each solve
+started from the one before; the last is refined to 80 nodes (as the tracking gait is:
+:func:`~gaitdyn.optimal.tracking.solve_from`). Every solve after the first is warm-started, its
+barrier parameter kept small (:meth:`~gaitdyn.optimal.collocation.Collocation.solve`). Measured
+for the 1.80 m, 72.6 kg male: solved from the guess directly, 1.0 m/s stops locally infeasible
+after 754 iterations and 1.6 m/s at the iteration limit; by continuation each step takes 22-40
+iterations and the refinement to 80 nodes 30-79 (the refinement failed at 1.0 m/s while IPOPT's
+adaptive rule could raise the barrier parameter, to 0.16 in its first iterations); 25 s in all
+at either speed. Strides 1.33, 1.42, 1.48 m at 1.0, 1.3, 1.6 m/s, stance 72, 68, 65 % of the
+cycle.
+
+At 1.3 m/s an ABA forward simulation driven by the 40-node torques leaves the solution by 5.1°
+within 0.2 s, by 0.5° on 80 nodes and (with the adaptive barrier in the refinement, stop 26) by
+0.16° on 120 (500 iterations, 63 s); refined to 160 nodes that way, IPOPT reported the problem
+locally infeasible.
 
 Examples
 --------
@@ -27,9 +40,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from gaitdyn.errors import ConvergenceError
 from gaitdyn.optimal.collocation import Collocation, HalfStride
 from gaitdyn.optimal.solution import WalkingSolution
 from gaitdyn.optimal.tracking import make_solution, pelvis_height, solve_from
+
+#: Speed (m/s) at which the generic guess is solved; every other speed is reached from that solution.
+START_SPEED = 1.3
+#: Largest speed change (m/s) of one continuation step.
+SPEED_STEP = 0.1
 
 
 def generic_guess(problem: HalfStride, speed: float):
@@ -44,7 +63,7 @@ def generic_guess(problem: HalfStride, speed: float):
     for side, shift in (("r", 0.0), ("l", np.pi)):
         ph = np.pi * phase + shift
         s[:, tree.segment_index(f"hip_{side}")] = 0.3 * np.cos(ph)
-        # knee extension (negative in flexion): -0.3 (1 - cos) peaks at -0.6 rad late in the stride
+        # knee extension (negative in flexion): -0.3 (1 - cos) peaks at -0.6 rad at 60 % of the half stride
         s[:, tree.segment_index(f"knee_{side}")] = -0.3 * (1 - np.cos(ph + 0.4 * np.pi))
     _, _, _, points = problem.evaluate(s, np.zeros_like(s), np.zeros_like(s))
     heel = points[:, 0]  # heel_r, x relative to the pelvis
@@ -55,6 +74,22 @@ def generic_guess(problem: HalfStride, speed: float):
     sd = np.gradient(s, t, axis=0)
     sdd = np.gradient(sd, t, axis=0)
     return s, sd, sdd, duration
+
+
+def continuation_speeds(speed: float, start: float = START_SPEED, step: float = SPEED_STEP) -> list[float]:
+    """The speeds (m/s) at which the coarse mesh is solved on the way from ``start`` to ``speed``.
+
+    ``start`` first, then equal steps of at most ``step`` ending at ``speed``.
+
+    Examples
+    --------
+    >>> [round(v, 3) for v in continuation_speeds(1.0)]
+    [1.3, 1.2, 1.1, 1.0]
+    >>> continuation_speeds(1.3), [round(v, 3) for v in continuation_speeds(1.35)]
+    ([1.3], [1.3, 1.35])
+    """
+    n = int(np.ceil(abs(speed - start) / step - 1e-9))
+    return [start, *np.linspace(start, speed, n + 1)[1:].tolist()]
 
 
 def solve_predictive(params, speed: float, *, n_nodes: int = 80, coarse: int | None = 40, torque_rate: float = 1.0,
@@ -70,9 +105,9 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 80, coarse: int | N
     n_nodes : int
         Collocation nodes of the half stride.
     coarse : int, optional
-        Mesh refinement: first solved on ``coarse`` nodes from the generic guess, then on
-        ``n_nodes`` from that solution. ``None``, or not fewer than ``n_nodes``: one solve from the
-        generic guess.
+        Mesh refinement: the generic guess and the speed continuation are solved on ``coarse``
+        nodes, the last of them then refined to ``n_nodes``. ``None``, or not fewer than
+        ``n_nodes``: all on ``n_nodes``.
     torque_rate, smoothness : float
         Weights of the torque-rate and contact-force-rate regularisers.
     problem : HalfStride, optional
@@ -83,23 +118,32 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 80, coarse: int | N
     Returns
     -------
     WalkingSolution
-        Its ``stats``: IPOPT's on the final mesh, and under ``"coarse"`` those of the first one.
+        Its ``stats``: IPOPT's of the last solve, each holding the one before it under ``"coarse"``
+        (its ``n_nodes`` and ``speed`` say which it was).
     """
     from gaitdyn.models import body7, load
 
     urdf = body7(params)
-    if problem is None:
-        problem = HalfStride(load(urdf).model, n_nodes=n_nodes)
-    col = Collocation(problem, speed, (0.3, 0.8))
-    bw = problem.weight
-    effort = col.time_mean((col.tau / bw) ** 2)
-    objective = effort + torque_rate * col.torque_rate() + smoothness * col.force_rate() + col.slipping()
-    first, guess = None, None
-    if coarse is not None and coarse < problem.n_nodes:
-        first = solve_predictive(params, speed, n_nodes=coarse, coarse=None, torque_rate=torque_rate,
-                                 smoothness=smoothness, verbose=verbose)
-    else:
-        s, sd, sdd, duration = generic_guess(problem, speed)
-        guess = (s, sd, sdd, float(np.clip(duration, 0.31, 0.79)))
-    values, stats = solve_from(col, objective, guess, first, verbose=verbose)
-    return make_solution("predictive", urdf, col, values, stats)
+    final = problem if problem is not None else HalfStride(load(urdf).model, n_nodes=n_nodes)
+    first = final if coarse is None or coarse >= final.n_nodes else HalfStride(final.model, n_nodes=coarse)
+
+    def solve(half: HalfStride, v: float, previous: WalkingSolution | None) -> WalkingSolution:
+        col = Collocation(half, v, (0.3, 0.8))
+        objective = (col.time_mean((col.tau / half.weight) ** 2) + torque_rate * col.torque_rate()
+                     + smoothness * col.force_rate() + col.slipping())
+        guess = None
+        if previous is None:
+            s, sd, sdd, duration = generic_guess(half, v)
+            guess = (s, sd, sdd, float(np.clip(duration, 0.31, 0.79)))
+        try:
+            values, stats = solve_from(col, objective, guess, previous, verbose=verbose, warm=True)
+        except ConvergenceError as exc:
+            start = "the generic guess" if previous is None else f"the {previous.speed:g} m/s gait"
+            where = f"predictive gait at {v:g} m/s on {half.n_nodes} nodes, from {start}"
+            raise ConvergenceError(f"{where}: {exc}") from exc
+        return make_solution("predictive", urdf, col, values, stats)
+
+    sol = None
+    for v in continuation_speeds(speed):
+        sol = solve(first, v, sol)
+    return sol if first is final else solve(final, speed, sol)

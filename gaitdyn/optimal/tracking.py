@@ -268,13 +268,16 @@ def refined_guess(problem: HalfStride, coarse: WalkingSolution):
     return half.s[:n], half.sd[:n], half.sdd[:n], coarse.duration
 
 
-def solve_from(col: Collocation, objective, guess, coarse: WalkingSolution | None, *, verbose: bool = False):
+def solve_from(col: Collocation, objective, guess, coarse: WalkingSolution | None, *, verbose: bool = False,
+               warm: bool = False):
     """Solve ``col`` from ``guess``, or from a coarser mesh's solution when one is given (:func:`refined_guess`).
 
-    Returns IPOPT's ``(values, stats)``; a refined solve's stats hold the coarse one's under ``"coarse"``.
+    ``warm``: a solve from ``coarse`` keeps IPOPT's barrier parameter small
+    (:meth:`Collocation.solve`). Returns IPOPT's ``(values, stats)``; a refined solve's stats hold
+    the coarse one's under ``"coarse"``.
     """
     col.set_guess(*(guess if coarse is None else refined_guess(col.problem, coarse)))
-    values, stats = col.solve(objective, verbose=verbose)
+    values, stats = col.solve(objective, verbose=verbose, warm=warm and coarse is not None)
     if coarse is not None:
         stats["coarse"] = {"n_nodes": coarse.problem.n_nodes, **coarse.stats}
     return values, stats
