@@ -252,7 +252,7 @@ class Collocation:
         speed). The barrier parameter then starts at :data:`WARM_BARRIER` and only decreases
         (IPOPT's monotone strategy): the adaptive rule raises it to about 0.1 in the first
         iterations, which pushes the iterate off the warm start (measured on the predictive gait
-        at 1.0 m/s, refined from 40 to 80 nodes: the iteration limit, against 76 iterations).
+        at 1.0 m/s, refined from 40 to 80 nodes: the iteration limit, against 79 iterations).
 
         Raises
         ------
