@@ -138,7 +138,8 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 80, coarse: int | N
         try:
             values, stats = solve_from(col, objective, guess, previous, verbose=verbose, warm=True)
         except ConvergenceError as exc:
-            start = "the generic guess" if previous is None else f"the {previous.speed:g} m/s gait on {previous.problem.n_nodes} nodes"
+            start = ("the generic guess" if previous is None
+                     else f"the {previous.speed:g} m/s gait on {previous.problem.n_nodes} nodes")
             where = f"predictive gait at {v:g} m/s on {half.n_nodes} nodes, from {start}"
             raise ConvergenceError(f"{where}: {exc}") from exc
         return make_solution("predictive", urdf, col, values, stats)
