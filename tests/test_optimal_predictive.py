@@ -12,6 +12,7 @@ from gaitdyn.anthropometry import segment_parameters
 from gaitdyn.errors import ConvergenceError
 from gaitdyn.optimal.figures import _stride_from_strike, gait_figures
 from gaitdyn.optimal.predictive import solve_predictive
+from gaitdyn.optimal.solving import solve_chain
 from gaitdyn.optimal.verify import forward_simulation, rnea_check
 
 
@@ -28,11 +29,7 @@ def slow_and_fast():
 
 def _solves(sol) -> list[tuple[int, float]]:
     """(nodes, speed) of every solve that led to ``sol``, first to last."""
-    chain, st = [], sol.stats
-    while st is not None:
-        chain.append(st)
-        st = st.get("coarse")
-    return [(s.get("n_nodes", sol.problem.n_nodes), round(s["speed"], 3)) for s in reversed(chain)]
+    return [(s.get("n_nodes", sol.problem.n_nodes), round(s["speed"], 3)) for s in solve_chain(sol.stats)]
 
 
 def test_the_predictive_gait_converges_at_1_0_and_1_6_m_s_and_strides_lengthen_with_speed(predicted, slow_and_fast):

@@ -97,11 +97,9 @@ def solve_summary(sol) -> str:
     >>> solve_summary(sol)
     'Solve_Succeeded in 635 + 25 + 80 iterations on 40 and 80 nodes, 26.6 s (speed continued from 1.3 m/s)'
     """
-    chain, st = [], sol.stats
-    while st is not None:
-        chain.append(st)
-        st = st.get("coarse")
-    chain.reverse()
+    from gaitdyn.optimal.solving import solve_chain
+
+    chain = solve_chain(sol.stats)
     meshes = [*dict.fromkeys([s["n_nodes"] for s in chain[:-1]] + [sol.problem.n_nodes])]
     text = (f"{sol.stats['status']} in {' + '.join(str(s['iterations']) for s in chain)} iterations on "
             f"{' and '.join(map(str, meshes))} nodes, {sum(s['solve_time_s'] for s in chain):.1f} s")

@@ -263,11 +263,9 @@ class Collocation:
         opti.minimize(objective)
         opts = {"expand": True, "print_time": verbose,
                 "ipopt": {"print_level": 5 if verbose else 0, "sb": "yes", "max_iter": max_iter, "tol": 1e-8,
-                          "constr_viol_tol": 1e-10, "linear_solver": "mumps", "mu_strategy": "adaptive",
-                          "mu_oracle": "probing", "nlp_scaling_method": "gradient-based"}}
-        if warm:
-            opts["ipopt"].update({"mu_strategy": "monotone", "mu_init": WARM_BARRIER})
-            del opts["ipopt"]["mu_oracle"]
+                          "constr_viol_tol": 1e-10, "linear_solver": "mumps", "nlp_scaling_method": "gradient-based",
+                          **({"mu_strategy": "monotone", "mu_init": WARM_BARRIER} if warm else
+                             {"mu_strategy": "adaptive", "mu_oracle": "probing"})}}
         opts["hess_lag"] = lagrangian_hessian(opti, self.Z, self.problem.stacked, self.Y)
         opti.solver("ipopt", opts)
         t0 = time.perf_counter()

@@ -14,7 +14,7 @@ duration is free in 0.3-0.8 s.
 The guess is solved at :data:`START_SPEED` (1.3 m/s) on 40 nodes; another speed is reached by
 continuation, in steps of at most :data:`SPEED_STEP` (0.1 m/s) on the 40 nodes, each solve
 started from the one before; the last is refined to 80 nodes (as the tracking gait is:
-:func:`~gaitdyn.optimal.tracking.solve_from`). Every solve after the first is warm-started, its
+:func:`~gaitdyn.optimal.solving.solve_from`). Every solve after the first is warm-started, its
 barrier parameter kept small (:meth:`~gaitdyn.optimal.collocation.Collocation.solve`). Measured
 for the 1.80 m, 72.6 kg male: solved from the guess directly, 1.0 m/s stops locally infeasible
 after 754 iterations and 1.6 m/s at the iteration limit; by continuation each step takes 22-40
@@ -43,7 +43,7 @@ import numpy as np
 from gaitdyn.errors import ConvergenceError
 from gaitdyn.optimal.collocation import Collocation, HalfStride
 from gaitdyn.optimal.solution import WalkingSolution
-from gaitdyn.optimal.tracking import make_solution, pelvis_height, solve_from
+from gaitdyn.optimal.solving import make_solution, pelvis_height, solve_from
 
 #: Speed (m/s) at which the generic guess is solved; every other speed is reached from that solution.
 START_SPEED = 1.3

@@ -39,7 +39,7 @@ plantarflexor peaks 0.50 / 0.76 / 1.34 N m/kg, RMS 1.6 / 2.5 / 1.2 deg). Knee we
 seeds differ by 0.4 %).
 
 The half stride is solved on 160 nodes (h = 3.2 ms at 1.3 m/s), in two meshes: first on
-40 nodes from the reference's angles, then on 160 from that solution (:func:`refined_guess`); a
+40 nodes from the reference's angles, then on 160 from that solution (:func:`~gaitdyn.optimal.solving.refined_guess`); a
 cold start on 160 nodes reaches IPOPT's iteration limit. 40 nodes alone do not resolve the
 stiff contact of the light foot: an ABA forward simulation driven by their torques leaves the
 solution by 15.7° within 0.2 s (4.5° at 80 nodes, 1.0° at 120, 0.31° at 160; measured before the
@@ -78,6 +78,7 @@ from gaitdyn.mocap.markersets import landmarks
 from gaitdyn.mocap.winter import read_winter_table
 from gaitdyn.optimal.collocation import Collocation, HalfStride
 from gaitdyn.optimal.solution import WalkingSolution
+from gaitdyn.optimal.solving import make_solution, pelvis_height, solve_from
 from gaitdyn.processing.filters import butter
 
 #: Winter (2009) Table A.1 events, 1-based frames: right heel strike, right toe-off, next heel strike.
@@ -204,15 +205,6 @@ def foot_flat_angle(foot: np.ndarray, percent: np.ndarray, *, window: float = 7.
     return float(np.median(windows[int(np.argmin(np.ptp(windows, axis=1)))]))
 
 
-def pelvis_height(problem: HalfStride, s: np.ndarray, clearance: float = -0.003) -> np.ndarray:
-    """Pelvis heights that put the lowest contact point of each node at ``clearance`` (m)."""
-    s0 = s.copy()
-    s0[:, 1] = 0.0
-    _, _, _, points = problem.evaluate(s0, np.zeros_like(s0), np.zeros_like(s0))
-    lowest = points[:, 1::2].min(axis=1)
-    return clearance - lowest
-
-
 def stance_advance(problem: HalfStride, s: np.ndarray) -> np.ndarray:
     """Pelvis x (m, from 0) at which the right foot's lowest contact point does not slide.
 
@@ -257,38 +249,6 @@ def reference_guess(problem: HalfStride, reference: GaitReference, speed: float,
     return s, sd, sdd, duration
 
 
-def refined_guess(problem: HalfStride, coarse: WalkingSolution):
-    """A coarser mesh's solution on ``problem``'s nodes (a warm start): ``(s, sd, sdd, duration)``.
-
-    Positions and rates from the solution's cubic Hermite interpolation, accelerations linear
-    between its nodes (:meth:`WalkingSolution.resample`), over the same duration.
-    """
-    n = problem.n_nodes
-    half = coarse.resample(1, (n - 1) / coarse.duration)
-    return half.s[:n], half.sd[:n], half.sdd[:n], coarse.duration
-
-
-def solve_from(col: Collocation, objective, guess, coarse: WalkingSolution | None, *, verbose: bool = False,
-               warm: bool = False):
-    """Solve ``col`` from ``guess``, or from a coarser mesh's solution when one is given (:func:`refined_guess`).
-
-    ``warm``: a solve from ``coarse`` keeps IPOPT's barrier parameter small
-    (:meth:`Collocation.solve`). Returns IPOPT's ``(values, stats)``; a refined solve's stats hold
-    the coarse one's under ``"coarse"``.
-    """
-    col.set_guess(*(guess if coarse is None else refined_guess(col.problem, coarse)))
-    values, stats = col.solve(objective, verbose=verbose, warm=warm and coarse is not None)
-    if coarse is not None:
-        stats["coarse"] = {"n_nodes": coarse.problem.n_nodes, **coarse.stats}
-    return values, stats
-
-
-def make_solution(kind, urdf, col: Collocation, values, stats) -> WalkingSolution:
-    """A :class:`WalkingSolution` from a solved :class:`Collocation`'s values and stats."""
-    S, SD, SDD = (np.asarray(values[k]).T for k in ("S", "SD", "SDD"))
-    return WalkingSolution.from_nodes(kind, urdf, col.problem, col.speed, S, SD, SDD, float(values["T"]), stats)
-
-
 def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.PathLike | None = None,
                    stride_time: float | None = None, n_nodes: int = 160, coarse: int | None = 40, effort: float = 15.0,
                    smoothness: float = 0.3, support: float = 5.0, torque_rate: float | dict | None = None,
@@ -313,8 +273,9 @@ def solve_tracking(params, speed: float, *, reference: GaitReference | str | os.
         stiff contact: see the module docstring).
     coarse : int, optional
         Mesh refinement: the problem is first solved on ``coarse`` nodes from the reference's
-        angles, then on ``n_nodes`` from that solution (:func:`refined_guess`). ``None``, or not
-        fewer than ``n_nodes``: one solve from the reference's angles.
+        angles, then on ``n_nodes`` from that solution
+        (:func:`~gaitdyn.optimal.solving.refined_guess`). ``None``, or not fewer than ``n_nodes``:
+        one solve from the reference's angles.
     effort : float
         Weight of the effort term.
     smoothness, support : float
