@@ -162,3 +162,19 @@ def test_the_grf_plot_is_labelled_in_the_body_weights_it_draws(predicted, tmp_pa
     assert "(BW)" in vertical.get_ylabel() and "(BW)" in fore_aft.get_ylabel()
     assert np.nanmax(vertical.lines[0].get_ydata()) == pytest.approx(np.max(figures["vgrf_bw"]), rel=1e-12)
     assert "tracked" not in drawn["plot_joint_angles"].get_suptitle()
+
+
+def test_simulate_refuses_a_gait_whose_cadence_is_its_duration_bound(tmp_path, capsys):
+    """At 0.7 m/s the minimum-effort half stride lies on its 0.8 s upper bound (cadence 75 steps/min):
+    a stride set by the bound, not by the optimum, is refused, with the solve that met it named and no
+    folder written; each solve of the continuation is announced on the terminal."""
+    from gaitdyn.cli import main
+
+    out = tmp_path / "slow"
+    code = main(["simulate", "--height", "1.8", "--mass", "72.6", "--sex", "male", "--speed", "0.7", "-o", str(out)])
+    captured = capsys.readouterr()
+    assert code != 0 and not out.exists()
+    assert "predictive gait at 0.8 m/s on 40 nodes, from the 0.9 m/s gait on 40 nodes\n" in captured.out
+    err = captured.err.strip().splitlines()
+    assert len(err) == 1 and "predictive gait at 0.7 m/s on 40 nodes" in err[0]
+    assert "half-stride duration is 0.800 s, on its bound (0.300-0.800 s allowed)" in err[0]

@@ -183,7 +183,8 @@ class Collocation:
         opti.subject_to(S[0, 0] == 0)
         lo, hi = ca.DM(problem.lower), ca.DM(problem.upper)
         opti.subject_to(opti.bounded(ca.repmat(lo, 1, n - 1), S[3:, :-1], ca.repmat(hi, 1, n - 1)))
-        opti.subject_to(opti.bounded(duration_bounds[0], self.T, duration_bounds[1]))
+        self.duration_bounds = (float(duration_bounds[0]), float(duration_bounds[1]))
+        opti.subject_to(opti.bounded(self.duration_bounds[0], self.T, self.duration_bounds[1]))
         # the root segment (the HAT) stays within 30 deg of upright: without it a predictive solve
         # can end upside down, "floating" on the discretisation error of a large rotation
         opti.subject_to(opti.bounded(-ROOT_TILT, S[2, :-1], ROOT_TILT))
@@ -257,7 +258,9 @@ class Collocation:
         Raises
         ------
         ConvergenceError
-            When IPOPT stops without an optimal point (an "acceptable" one is refused too).
+            When IPOPT stops without an optimal point (an "acceptable" one is refused too), or
+            when the optimum's duration lies on one of its bounds (within 1e-6 s): its cadence is
+            then the bound's, not the problem's.
         """
         opti = self.opti
         opti.minimize(objective)
@@ -281,5 +284,10 @@ class Collocation:
             raise ConvergenceError(f"IPOPT stopped at a point that is only {stats['return_status']} after "
                                    f"{stats['iter_count']} iterations: not a solution")
         values = {k: np.asarray(sol.value(getattr(self, k))) for k in ("S", "SD", "SDD", "T")}
+        lo, hi = self.duration_bounds
+        if min(abs(float(values["T"]) - lo), abs(float(values["T"]) - hi)) < 1e-6:
+            raise ConvergenceError(f"the optimum's half-stride duration is {float(values['T']):.3f} s, on its bound "
+                                   f"({lo:.3f}-{hi:.3f} s allowed): the cadence would be the bound's, not the "
+                                   f"optimum's (at {self.speed:g} m/s)")
         return values, {"iterations": int(stats["iter_count"]), "solve_time_s": wall,
                         "status": stats["return_status"], "objective": float(sol.value(objective)), "speed": self.speed}

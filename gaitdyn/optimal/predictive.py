@@ -113,7 +113,7 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 80, coarse: int | N
     problem : HalfStride, optional
         A prebuilt problem of the same model for the final mesh (reuses its node function).
     verbose : bool
-        Print IPOPT's iterations.
+        Print a line naming each solve (speed, nodes, what it starts from) and IPOPT's iterations.
 
     Returns
     -------
@@ -135,12 +135,14 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 80, coarse: int | N
         if previous is None:
             s, sd, sdd, duration = generic_guess(half, v)
             guess = (s, sd, sdd, float(np.clip(duration, 0.31, 0.79)))
+        start = ("the generic guess" if previous is None
+                 else f"the {previous.speed:g} m/s gait on {previous.problem.n_nodes} nodes")
+        where = f"predictive gait at {v:g} m/s on {half.n_nodes} nodes, from {start}"
+        if verbose:
+            print(where, flush=True)
         try:
             values, stats = solve_from(col, objective, guess, previous, verbose=verbose, warm=True)
         except ConvergenceError as exc:
-            start = ("the generic guess" if previous is None
-                     else f"the {previous.speed:g} m/s gait on {previous.problem.n_nodes} nodes")
-            where = f"predictive gait at {v:g} m/s on {half.n_nodes} nodes, from {start}"
             raise ConvergenceError(f"{where}: {exc}") from exc
         return make_solution("predictive", urdf, col, values, stats)
 
