@@ -4,7 +4,7 @@ counts, wall and CPU times, and the main figures of each solution.
 
 Run: ``.venv/bin/python pipelines/bench_optimal.py [--skip-predictive]``. Goals on a 2-core machine:
 tracking < 30 s, predictive < 2 min. The tracking gait is solved on 40 nodes and then refined
-to 160 (``solve_tracking``'s default), the predictive one to 80; the Hessian of each
+to 160 (``solve_tracking``'s default), the predictive one to 80 and 100; the Hessian of each
 problem is assembled from one node's (:mod:`gaitdyn.optimal.lagrangian`), which took the tracking
 solve from 45 s to 20 s. Anchors: a torque-driven 5-link walker with a
 pinned stance foot solves in CasADi in < 5 s (tomvanwouwe1992/2D-gait-simulations); opty's
@@ -22,6 +22,7 @@ from gaitdyn.errors import ConvergenceError
 from gaitdyn.optimal.figures import gait_figures
 from gaitdyn.optimal.predictive import solve_predictive
 from gaitdyn.optimal.tracking import default_winter_path, solve_tracking, winter_reference
+from gaitdyn.optimal.verify import forward_simulation
 
 
 def _line(name, sol, wall, cpu, figs):
@@ -29,7 +30,8 @@ def _line(name, sol, wall, cpu, figs):
     return (f"{name}: {solve_summary(sol)} ({wall:.1f} s wall in all, {cpu:.1f} s CPU, problems' construction "
             f"included); stride {sol.stride_length:.3f} m / {sol.stride_time:.3f} s, stance "
             f"{figs['stance_percent']:.1f} %, vGRF peaks {p1:.2f}/{p2:.2f} BW, "
-            f"swing knee {figs['swing_knee_flexion_deg']:.0f} deg")
+            f"swing knee {figs['swing_knee_flexion_deg']:.0f} deg, ABA driven by the torques off by "
+            f"{forward_simulation(sol, 0.2)['max_angle_error_deg']:.2f} deg within 0.2 s")
 
 
 def main() -> None:

@@ -1,6 +1,6 @@
 """The predictive (minimum-effort) gait of gaitdyn.optimal at 1.3 m/s: what issue 14 asks of it.
 
-One solve of a 1.80 m, 72.6 kg male from the generic guess (40 nodes, refined to 80), no
+One solve of a 1.80 m, 72.6 kg male from the generic guess (40 nodes, refined to 80 and 100), no
 normative data (it needs no file from ``../shared``), shared by the module.
 """
 
@@ -27,20 +27,24 @@ def slow_and_fast():
     return solve_predictive(params, 1.0), solve_predictive(params, 1.6)
 
 
-def _solves(sol) -> list[tuple[int, float]]:
-    """(nodes, speed) of every solve that led to ``sol``, first to last."""
-    return [(s.get("n_nodes", sol.problem.n_nodes), round(s["speed"], 3)) for s in solve_chain(sol.stats)]
+def _solves(sol) -> list[tuple[int, float, float]]:
+    """(nodes, speed, slip weight) of every solve that led to ``sol``, first to last."""
+    return [(s.get("n_nodes", sol.problem.n_nodes), round(s["speed"], 3), round(s["regularisation"]["slipping"], 4))
+            for s in solve_chain(sol.stats)]
 
 
 def test_the_predictive_gait_converges_at_1_0_and_1_6_m_s_and_strides_lengthen_with_speed(predicted, slow_and_fast):
-    """Issue 14: 1.0, 1.3 and 1.6 m/s from the same generic guess (solved at 1.3 m/s, then continued
-    in speed on 40 nodes and refined to 80), each dynamically consistent (RNEA at the nodes, ABA
-    over 0.2 s); as in human walking (Winter 2009, ch. 5), a faster gait takes longer strides and
-    spends a smaller share of its cycle in stance."""
+    """Issue 14: 1.0, 1.3 and 1.6 m/s from the same generic guess (solved at 1.3 m/s, continued in
+    the regularisers' weights and then in speed on 40 nodes, and refined to 80 and 100), each
+    dynamically consistent (RNEA at the nodes, ABA over 0.2 s); as in human walking (Winter 2009,
+    ch. 5), a faster gait takes longer strides and spends a smaller share of its cycle in stance."""
     slow, fast = slow_and_fast
-    assert _solves(slow) == [(40, 1.3), (40, 1.2), (40, 1.1), (40, 1.0), (80, 1.0)]
-    assert _solves(fast) == [(40, 1.3), (40, 1.4), (40, 1.5), (40, 1.6), (80, 1.6)]
-    assert _solves(predicted) == [(40, 1.3), (80, 1.3)]
+    start = [(40, 1.3, 1.0), (40, 1.3, 0.1), (40, 1.3, 0.01)]
+    assert _solves(slow) == [*start, (40, 1.2, 0.01), (40, 1.1, 0.01), (40, 1.0, 0.01), (80, 1.0, 0.01),
+                             (100, 1.0, 0.01)]
+    assert _solves(fast) == [*start, (40, 1.4, 0.01), (40, 1.5, 0.01), (40, 1.6, 0.01), (80, 1.6, 0.01),
+                             (100, 1.6, 0.01)]
+    assert _solves(predicted) == [*start, (80, 1.3, 0.01), (100, 1.3, 0.01)]
     gaits = (slow, predicted, fast)
     strides = [g.stride_length for g in gaits]
     stances = [gait_figures(g)["stance_percent"] for g in gaits]
@@ -62,7 +66,8 @@ def test_the_predictive_gait_converges_for_a_1_65_m_60_kg_female_at_1_1_m_s():
     try:
         solve_predictive(segment_parameters(1.65, 60.0, "female"), 1.1)
     except ConvergenceError as exc:
-        assert str(exc).startswith("predictive gait at 1.3 m/s on 40 nodes, from the generic guess: IPOPT ")
+        assert str(exc).startswith("predictive gait at 1.3 m/s on 40 nodes (torque rate 1, force rate 1, slipping 1), "
+                                   "from the generic guess: IPOPT ")
         raise
 
 
@@ -102,43 +107,51 @@ def test_gait_figures_count_the_vgrf_peaks_that_find_peaks_finds(predicted):
     assert np.allclose(sorted(reported), sorted(stance[peaks]), atol=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="measured: one peak, 1.14 BW at 34 % of stance, then a decline without a "
-                   "second rise (gait_figures reported its second half's largest value as a second peak before "
-                   "stop 18)")
 def test_the_vertical_grf_has_two_peaks(predicted):
-    """Issue 14 at 1.3 m/s: the right foot's vertical GRF has two peaks in stance."""
-    assert len(_peaks(_stance_vgrf(predicted))) == 2
+    """Issue 14 at 1.3 m/s: the right foot's vertical GRF has two peaks in stance, one in each half,
+    with a valley between them lower than both (the loading-response and push-off peaks of normal
+    walking, Winter 2009, ch. 5), and the stance is on the ground for a normal share of the cycle."""
+    stance = _stance_vgrf(predicted)
+    peaks = _peaks(stance)
+    assert len(peaks) == 2
+    assert peaks[0] < stance.size / 2 < peaks[1]
+    assert stance[peaks[0]:peaks[1]].min() < min(stance[peaks]) - 0.05
+    assert 58.0 <= gait_figures(predicted)["stance_percent"] <= 66.0
 
 
 def test_aba_forward_simulation_follows_the_predicted_gait_for_0_2_s(predicted):
-    """Issue 14's dynamic consistency: the gait refined to 80 nodes (on its 40 nodes: 5.1 deg)."""
+    """Issue 14's dynamic consistency: the gait refined to 100 nodes (on its 80 nodes: 1.4 deg)."""
     error = forward_simulation(predicted, 0.2)["max_angle_error_deg"]
     print(f"\nABA driven by the predicted torques: max angle error {error:.2f} deg over 0.2 s")
     assert error < 1.0
 
 
-def test_the_summary_is_strict_json_with_null_for_the_missing_peak(predicted, tmp_path):
-    """JSON has no NaN: the second vGRF peak that this gait lacks is written as null."""
+def test_the_summary_is_strict_json_with_null_for_a_missing_peak(predicted, tmp_path):
+    """JSON has no NaN: a vGRF peak that a gait lacks (NaN in its figures, as gait_figures gives for
+    a half of stance without a peak) is written as null."""
     import json
 
     from gaitdyn.optimal.outputs import write_solution
 
-    write_solution(predicted, tmp_path, figures=gait_figures(predicted))
+    figures = gait_figures(predicted)
+    figures["vgrf_peaks_bw"], figures["vgrf_valley_bw"] = (figures["vgrf_peaks_bw"][0], np.nan), np.nan
+    write_solution(predicted, tmp_path, figures=figures)
 
     def refuse(name):
         raise ValueError(f"not JSON: {name}")
 
     summary = json.loads((tmp_path / "summary.json").read_text(), parse_constant=refuse)
     assert summary["vgrf_peaks_bw"][1] is None and summary["vgrf_valley_bw"] is None
-    assert summary["vgrf_peaks_bw"][0] > 1.0 and summary["kind"] == "predictive"
+    assert summary["vgrf_peaks_bw"][0] == pytest.approx(figures["vgrf_peaks_bw"][0], rel=1e-12)
+    assert summary["kind"] == "predictive"
 
 
-def test_the_gait_is_solved_on_40_nodes_then_80_and_the_console_says_both(predicted):
+def test_the_gait_is_solved_on_40_80_then_100_nodes_and_the_console_says_so(predicted):
     from gaitdyn.commands.simulate import solve_summary
 
-    assert predicted.stats["coarse"]["n_nodes"] == 40 and predicted.problem.n_nodes == 80
-    assert predicted.stats["coarse"]["status"] == predicted.stats["status"] == "Solve_Succeeded"
-    assert " iterations on 40 and 80 nodes, " in solve_summary(predicted)
+    assert predicted.stats["coarse"]["n_nodes"] == 80 and predicted.problem.n_nodes == 100
+    assert all(s["status"] == "Solve_Succeeded" for s in solve_chain(predicted.stats))
+    assert " iterations on 40, 80 and 100 nodes, " in solve_summary(predicted)
 
 
 def test_the_grf_plot_is_labelled_in_the_body_weights_it_draws(predicted, tmp_path, monkeypatch):
@@ -165,16 +178,19 @@ def test_the_grf_plot_is_labelled_in_the_body_weights_it_draws(predicted, tmp_pa
 
 
 def test_simulate_refuses_a_gait_whose_cadence_is_its_duration_bound(tmp_path, capsys):
-    """At 0.7 m/s the minimum-effort half stride lies on its 0.8 s upper bound (cadence 75 steps/min):
-    a stride set by the bound, not by the optimum, is refused, with the solve that met it named and no
-    folder written; each solve of the continuation is announced on the terminal."""
+    """At 0.5 m/s the minimum-effort half stride ends on its 0.8 s upper bound (measured 0.799998 s,
+    cadence 75 steps/min; 0.736 s at 0.6 m/s): a stride set by the bound, not by the optimum, is
+    refused, with the solve that met it named and no folder written; each solve of the continuation
+    is announced on the terminal. The 40-node mesh only, to keep the test short."""
     from gaitdyn.cli import main
 
     out = tmp_path / "slow"
-    code = main(["simulate", "--height", "1.8", "--mass", "72.6", "--sex", "male", "--speed", "0.7", "-o", str(out)])
+    code = main(["simulate", "--height", "1.8", "--mass", "72.6", "--sex", "male", "--speed", "0.5", "--nodes", "40",
+                 "-o", str(out)])
     captured = capsys.readouterr()
     assert code != 0 and not out.exists()
-    assert "predictive gait at 0.8 m/s on 40 nodes, from the 0.9 m/s gait on 40 nodes\n" in captured.out
+    weights = "(torque rate 0.1, force rate 0.04, slipping 0.01)"
+    assert f"predictive gait at 0.6 m/s on 40 nodes {weights}, from the 0.7 m/s gait on 40 nodes\n" in captured.out
     err = captured.err.strip().splitlines()
-    assert len(err) == 1 and "predictive gait at 0.7 m/s on 40 nodes" in err[0]
+    assert len(err) == 1 and f"predictive gait at 0.5 m/s on 40 nodes {weights}" in err[0]
     assert "half-stride duration is 0.800 s, on its bound (0.300-0.800 s allowed)" in err[0]

@@ -23,8 +23,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    "columns percent,hip_flexion_deg,knee_flexion_deg,ankle_dorsiflexion_deg[,trunk_deg] "
                    "(needs --stride-time); without --track: the predictive, minimum-effort gait")
     p.add_argument("--stride-time", type=float, help="target stride time, s (tracking; default scaled from Winter)")
-    p.add_argument("--nodes", type=int, help="collocation nodes per half stride (default: tracking 160, predictive 80; "
-                   "each solved first on 40 nodes and refined)")
+    p.add_argument("--nodes", type=int, help="collocation nodes per half stride (default: tracking 160, solved "
+                   "first on 40 nodes; predictive 100, solved first on 40 and 80)")
     p.add_argument("--strides", type=int, default=2, help="strides written to the trajectory (default 2)")
     p.add_argument("-o", "--output", required=True, help="output folder (created or replaced)")
     return p
@@ -96,12 +96,18 @@ def solve_summary(sol) -> str:
     ...                        "coarse": {"n_nodes": 40, "iterations": 635, "solve_time_s": 20.4, "speed": 1.3}}
     >>> solve_summary(sol)
     'Solve_Succeeded in 635 + 25 + 80 iterations on 40 and 80 nodes, 26.6 s (speed continued from 1.3 m/s)'
+    >>> sol.stats = {"status": "Solve_Succeeded", "iterations": 40, "solve_time_s": 8.0,
+    ...              "coarse": {**sol.stats, "n_nodes": 80}}
+    >>> sol.problem.n_nodes = 100
+    >>> solve_summary(sol)
+    'Solve_Succeeded in 635 + 25 + 80 + 40 iterations on 40, 80 and 100 nodes, 34.6 s (speed continued from 1.3 m/s)'
     """
     from gaitdyn.optimal.solving import solve_chain
 
     chain = solve_chain(sol.stats)
     meshes = [*dict.fromkeys([s["n_nodes"] for s in chain[:-1]] + [sol.problem.n_nodes])]
+    nodes = " and ".join(filter(None, [", ".join(map(str, meshes[:-1])), str(meshes[-1])]))
     text = (f"{sol.stats['status']} in {' + '.join(str(s['iterations']) for s in chain)} iterations on "
-            f"{' and '.join(map(str, meshes))} nodes, {sum(s['solve_time_s'] for s in chain):.1f} s")
+            f"{nodes} nodes, {sum(s['solve_time_s'] for s in chain):.1f} s")
     speeds = [*dict.fromkeys(s["speed"] for s in chain if "speed" in s)]
     return text + (f" (speed continued from {speeds[0]:g} m/s)" if len(speeds) > 1 else "")

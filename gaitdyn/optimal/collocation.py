@@ -50,6 +50,11 @@ from gaitdyn.optimal.lagrangian import lagrangian_hessian
 #: Largest tilt of the root segment from upright, rad.
 ROOT_TILT = np.radians(30.0)
 
+#: Distance (s) from a bound within which an optimum's half-stride duration counts as on it: the
+#: predictive gait at 0.5 and 0.4 m/s ended 2e-6 and 2e-5 s from its 0.8 s bound (an interior
+#: point's distance from an active bound), at 0.6 m/s 0.064 s.
+ON_BOUND = 1e-3
+
 #: IPOPT's initial barrier parameter for a warm-started solve (:meth:`Collocation.solve`).
 WARM_BARRIER = 1e-5
 
@@ -259,8 +264,8 @@ class Collocation:
         ------
         ConvergenceError
             When IPOPT stops without an optimal point (an "acceptable" one is refused too), or
-            when the optimum's duration lies on one of its bounds (within 1e-6 s): its cadence is
-            then the bound's, not the problem's.
+            when the optimum's duration lies on one of its bounds (within :data:`ON_BOUND`): its
+            cadence is then the bound's, not the problem's.
         """
         opti = self.opti
         opti.minimize(objective)
@@ -285,7 +290,7 @@ class Collocation:
                                    f"{stats['iter_count']} iterations: not a solution")
         values = {k: np.asarray(sol.value(getattr(self, k))) for k in ("S", "SD", "SDD", "T")}
         lo, hi = self.duration_bounds
-        if min(abs(float(values["T"]) - lo), abs(float(values["T"]) - hi)) < 1e-6:
+        if min(abs(float(values["T"]) - lo), abs(float(values["T"]) - hi)) < ON_BOUND:
             raise ConvergenceError(f"the optimum's half-stride duration is {float(values['T']):.3f} s, on its bound "
                                    f"({lo:.3f}-{hi:.3f} s allowed): the cadence would be the bound's, not the "
                                    f"optimum's (at {self.speed:g} m/s)")

@@ -1,32 +1,40 @@
 """Predictive gait: minimum effort at a given speed, from a generic guess, no normative data.
 
-The cost is ``mean_t sum_j (tau_j / (m g * 1 m))^2`` (squared joint torques) plus a torque-rate
-regulariser ``mean_t sum_j (tau_j' / (m g * 1 m / 0.1 s))^2`` and the contact-force-rate
-regulariser of :meth:`Collocation.force_rate` and the no-slip penalty of
-:meth:`Collocation.slipping`, under the same collocation, symmetry, contact and
-joint-limit constraints as the tracking problem. The initial guess is generic: sinusoidal hip
-angles of +-0.3 rad, knee flexion ``0.3 (1 - cos)`` peaking at 0.6 rad at 60 % of the half stride
-(on the leg that starts the half stride in stance: the guess's timing is not a human one), the
-ankle at 0, the HAT upright, the pelvis at the height that puts the lowest contact point on the
-ground and advancing so that the stance heel does not slide (which sets the guess's duration); the
-duration is free in 0.3-0.8 s.
+The cost is ``mean_t sum_j (tau_j / (m g * 1 m))^2`` (squared joint torques) plus three
+regularisers (:class:`Regularisation`): the torque rate
+``mean_t sum_j (tau_j' / (m g * 1 m / 0.1 s))^2``, the contact-force rate of
+:meth:`Collocation.force_rate` and the slip penalty of :meth:`Collocation.slipping`, under the
+same collocation, symmetry, contact and joint-limit constraints as the tracking problem. The
+initial guess is generic: sinusoidal hip angles of +-0.3 rad, knee flexion ``0.3 (1 - cos)``
+peaking at 0.6 rad at 60 % of the half stride (on the leg that starts the half stride in stance:
+the guess's timing is not a human one), the ankle at 0, the HAT upright, the pelvis at the height
+that puts the lowest contact point on the ground and advancing so that the stance heel does not
+slide (which sets the guess's duration); the duration is free in 0.3-0.8 s.
 
-The guess is solved at :data:`START_SPEED` (1.3 m/s) on 40 nodes; another speed is reached by
-continuation, in steps of at most :data:`SPEED_STEP` (0.1 m/s) on the 40 nodes, each solve
-started from the one before; the last is refined to 80 nodes (as the tracking gait is:
-:func:`~gaitdyn.optimal.solving.solve_from`). Every solve after the first is warm-started, its
-barrier parameter kept small (:meth:`~gaitdyn.optimal.collocation.Collocation.solve`). Measured
-for the 1.80 m, 72.6 kg male: solved from the guess directly, 1.0 m/s stops locally infeasible
-after 754 iterations and 1.6 m/s at the iteration limit; by continuation each step takes 22-40
-iterations and the refinement to 80 nodes 30-79 (the refinement failed at 1.0 m/s while IPOPT's
-adaptive rule could raise the barrier parameter, to 0.16 in its first iterations); 25 s in all
-at either speed. Strides 1.33, 1.42, 1.48 m at 1.0, 1.3, 1.6 m/s, stance 72, 68, 65 % of the
-cycle.
+The regularisers are small beside the effort at the optimum (:data:`REGULARISATION`): with each
+at weight 1 they made up 70 % of the objective at 1.3 m/s (effort 0.027, force rate 0.048, torque
+rate 0.016, slip 0.003), and the optimum was theirs, not the effort's: a stance knee flexed 40°
+(a crouch softens the loading the force rate charges), one vertical-force hump, and fore-aft
+forces within 0.03 body weights (the smooth friction gives 0.2 body weights only to a foot
+sliding at 1.3 cm/s, which the slip penalty at weight 1 charged 15 times the effort). With the
+small weights the effort falls to 0.007 and the gait has a stance knee of 18°, two vertical
+peaks, braking and propulsion of 0.14 / 0.15 body weights and a 63 % stance; a loaded foot slides
+by a few millimetres.
 
-At 1.3 m/s an ABA forward simulation driven by the 40-node torques leaves the solution by 5.1°
-within 0.2 s, by 0.5° on 80 nodes and (with the adaptive barrier in the refinement, stop 26) by
-0.16° on 120 (500 iterations, 63 s); refined to 160 nodes that way, IPOPT reported the problem
-locally infeasible.
+The guess cannot be solved with those weights directly (IPOPT's iteration limit), so it is solved
+with :data:`GUESS_REGULARISATION` (all 1) at :data:`START_SPEED` (1.3 m/s) on 40 nodes, and that
+gait is continued: in the weights (:func:`regularisation_steps`, two steps), then in speed
+(:func:`continuation_speeds`, steps of at most :data:`SPEED_STEP`), each solve started from the
+one before, and the last refined to 80 and then 100 nodes
+(:func:`~gaitdyn.optimal.solving.solve_from`). Every solve after the first is warm-started, its
+barrier parameter kept small (:meth:`~gaitdyn.optimal.collocation.Collocation.solve`).
+
+Measured for the 1.80 m, 72.6 kg male (``pipelines/bench_optimal.py``): strides 1.07,
+1.32, 1.47 m at 1.0, 1.3, 1.6 m/s, stance 66.5, 62.9, 60.4 % of the cycle, 50 s each; an ABA
+forward simulation driven by the torques leaves the solution by 0.61°, 0.93°, 0.88° within 0.2 s
+(on 80 nodes by 1.4° at 1.3 m/s: the swing ankle, nearly torque-free, swings from -47° to +20°
+after toe-off). Refined to 110 nodes instead, the 1.3 m/s gait leaves it by 0.78°, but the 1.6 m/s
+refinement then stops at an "acceptable" point.
 
 Examples
 --------
@@ -37,6 +45,9 @@ True
 """
 
 from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -49,6 +60,42 @@ from gaitdyn.optimal.solving import make_solution, pelvis_height, solve_from
 START_SPEED = 1.3
 #: Largest speed change (m/s) of one continuation step.
 SPEED_STEP = 0.1
+
+
+@dataclass(frozen=True)
+class Regularisation:
+    """Weights of the three regularisers beside the squared torques (see the module docstring).
+
+    Attributes
+    ----------
+    torque_rate : float
+        Of :meth:`~gaitdyn.optimal.collocation.Collocation.torque_rate`.
+    force_rate : float
+        Of :meth:`~gaitdyn.optimal.collocation.Collocation.force_rate`.
+    slipping : float
+        Of :meth:`~gaitdyn.optimal.collocation.Collocation.slipping`.
+
+    Examples
+    --------
+    >>> print(REGULARISATION)
+    torque rate 0.1, force rate 0.04, slipping 0.01
+    """
+
+    torque_rate: float
+    force_rate: float
+    slipping: float
+
+    def __str__(self) -> str:
+        return f"torque rate {self.torque_rate:.3g}, force rate {self.force_rate:.3g}, slipping {self.slipping:.3g}"
+
+
+#: The weights the generic guess is solved with (from it, the gait's own weights stop at IPOPT's
+#: iteration limit).
+GUESS_REGULARISATION = Regularisation(1.0, 1.0, 1.0)
+#: The predictive gait's weights: each regulariser a fraction of the effort term at the optimum.
+REGULARISATION = Regularisation(0.1, 0.04, 0.01)
+#: Largest factor by which one step of the weights' continuation changes a weight.
+WEIGHT_FACTOR = 10.0
 
 
 def generic_guess(problem: HalfStride, speed: float):
@@ -92,8 +139,27 @@ def continuation_speeds(speed: float, start: float = START_SPEED, step: float = 
     return [start, *np.linspace(start, speed, n + 1)[1:].tolist()]
 
 
-def solve_predictive(params, speed: float, *, n_nodes: int = 80, coarse: int | None = 40, torque_rate: float = 1.0,
-                     smoothness: float = 1.0, problem: HalfStride | None = None,
+def regularisation_steps(target: Regularisation, start: Regularisation = GUESS_REGULARISATION,
+                         factor: float = WEIGHT_FACTOR) -> list[Regularisation]:
+    """The weights with which the guess's gait is solved on the way from ``start`` to ``target``.
+
+    ``start`` first, then steps equal in the logarithm of each weight, none changing a weight by
+    more than ``factor``, ending at ``target``.
+
+    Examples
+    --------
+    >>> [str(w) for w in regularisation_steps(Regularisation(0.1, 1.0, 0.1), factor=10.0)]
+    ['torque rate 1, force rate 1, slipping 1', 'torque rate 0.1, force rate 1, slipping 0.1']
+    >>> len(regularisation_steps(GUESS_REGULARISATION))
+    1
+    """
+    a, b = (np.log(dataclasses.astuple(w)) for w in (start, target))
+    n = int(np.ceil(np.abs(b - a).max() / np.log(factor) - 1e-9))
+    return [start, *(Regularisation(*np.exp(a + (b - a) * k / n).tolist()) for k in range(1, n + 1))]
+
+
+def solve_predictive(params, speed: float, *, n_nodes: int = 100, coarse: int | tuple[int, ...] | None = (40, 80),
+                     regularisation: Regularisation = REGULARISATION, problem: HalfStride | None = None,
                      verbose: bool = False) -> WalkingSolution:
     """Solve the minimum-effort gait of a ``body7`` subject at ``speed`` m/s (see the module docstring).
 
@@ -104,49 +170,56 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 80, coarse: int | N
         m/s.
     n_nodes : int
         Collocation nodes of the half stride.
-    coarse : int, optional
-        Mesh refinement: the generic guess and the speed continuation are solved on ``coarse``
-        nodes, the last of them then refined to ``n_nodes``. ``None``, or not fewer than
-        ``n_nodes``: all on ``n_nodes``.
-    torque_rate, smoothness : float
-        Weights of the torque-rate and contact-force-rate regularisers.
+    coarse : int or tuple of int, optional
+        Mesh refinement: the generic guess and the continuations are solved on the first
+        ``coarse`` mesh, the last of them then refined through the others (finer first ones
+        dropped) to ``n_nodes``. ``None``: all on ``n_nodes``.
+    regularisation : Regularisation
+        Weights of the gait's regularisers (the generic guess is first solved with
+        :data:`GUESS_REGULARISATION`, then continued to these).
     problem : HalfStride, optional
         A prebuilt problem of the same model for the final mesh (reuses its node function).
     verbose : bool
-        Print a line naming each solve (speed, nodes, what it starts from) and IPOPT's iterations.
+        Print a line naming each solve (speed, weights, nodes, what it starts from) and IPOPT's iterations.
 
     Returns
     -------
     WalkingSolution
         Its ``stats``: IPOPT's of the last solve, each holding the one before it under ``"coarse"``
-        (its ``n_nodes`` and ``speed`` say which it was).
+        (its ``n_nodes``, ``speed`` and ``regularisation`` say which it was).
     """
     from gaitdyn.models import body7, load
 
     urdf = body7(params)
     final = problem if problem is not None else HalfStride(load(urdf).model, n_nodes=n_nodes)
-    first = final if coarse is None or coarse >= final.n_nodes else HalfStride(final.model, n_nodes=coarse)
+    meshes = [HalfStride(final.model, n_nodes=m) for m in np.atleast_1d(coarse if coarse is not None else [])
+              if m < final.n_nodes] + [final]
 
-    def solve(half: HalfStride, v: float, previous: WalkingSolution | None) -> WalkingSolution:
+    def solve(half: HalfStride, v: float, weights: Regularisation, previous: WalkingSolution | None):
         col = Collocation(half, v, (0.3, 0.8))
-        objective = (col.time_mean((col.tau / half.weight) ** 2) + torque_rate * col.torque_rate()
-                     + smoothness * col.force_rate() + col.slipping())
+        objective = (col.time_mean((col.tau / half.weight) ** 2) + weights.torque_rate * col.torque_rate()
+                     + weights.force_rate * col.force_rate() + weights.slipping * col.slipping())
         guess = None
         if previous is None:
             s, sd, sdd, duration = generic_guess(half, v)
             guess = (s, sd, sdd, float(np.clip(duration, 0.31, 0.79)))
         start = ("the generic guess" if previous is None
                  else f"the {previous.speed:g} m/s gait on {previous.problem.n_nodes} nodes")
-        where = f"predictive gait at {v:g} m/s on {half.n_nodes} nodes, from {start}"
+        where = f"predictive gait at {v:g} m/s on {half.n_nodes} nodes ({weights}), from {start}"
         if verbose:
             print(where, flush=True)
         try:
             values, stats = solve_from(col, objective, guess, previous, verbose=verbose, warm=True)
         except ConvergenceError as exc:
             raise ConvergenceError(f"{where}: {exc}") from exc
+        stats["regularisation"] = dataclasses.asdict(weights)
         return make_solution("predictive", urdf, col, values, stats)
 
     sol = None
-    for v in continuation_speeds(speed):
-        sol = solve(first, v, sol)
-    return sol if first is final else solve(final, speed, sol)
+    for weights in regularisation_steps(regularisation):
+        sol = solve(meshes[0], START_SPEED, weights, sol)
+    for v in continuation_speeds(speed)[1:]:
+        sol = solve(meshes[0], v, regularisation, sol)
+    for half in meshes[1:]:
+        sol = solve(half, speed, regularisation, sol)
+    return sol
