@@ -17,9 +17,9 @@ rate 0.016, slip 0.003), and the optimum was theirs, not the effort's: a stance 
 (a crouch softens the loading the force rate charges), one vertical-force hump, and fore-aft
 forces within 0.03 body weights (the smooth friction gives 0.2 body weights only to a foot
 sliding at 1.3 cm/s, which the slip penalty at weight 1 charged 15 times the effort). With the
-small weights the effort falls to 0.007 and the gait has a stance knee of 18°, two vertical
-peaks, braking and propulsion of 0.14 / 0.15 body weights and a 63 % stance; a loaded foot slides
-by a few millimetres.
+small weights the effort falls to 0.008 and the gait has a stance knee of 18°, two vertical
+peaks, braking and propulsion of 0.13 / 0.15 body weights and a 63 % stance; a loaded contact
+point slides by at most 3 mm over its stance.
 
 The guess cannot be solved with those weights directly (IPOPT's iteration limit), so it is solved
 with :data:`GUESS_REGULARISATION` (all 1) at :data:`START_SPEED` (1.3 m/s) on 40 nodes, and that
@@ -30,7 +30,7 @@ one before, and the last refined to 80 and then 100 nodes
 barrier parameter kept small (:meth:`~gaitdyn.optimal.collocation.Collocation.solve`).
 
 Measured for the 1.80 m, 72.6 kg male (``pipelines/bench_optimal.py``): strides 1.07,
-1.32, 1.47 m at 1.0, 1.3, 1.6 m/s, stance 66.5, 62.9, 60.4 % of the cycle, 50 s each; an ABA
+1.32, 1.47 m at 1.0, 1.3, 1.6 m/s, stance 66.5, 62.9, 60.4 % of the cycle, 34-40 s each; an ABA
 forward simulation driven by the torques leaves the solution by 0.61°, 0.93°, 0.88° within 0.2 s
 (on 80 nodes by 1.4° at 1.3 m/s: the swing ankle, nearly torque-free, swings from -47° to +20°
 after toe-off). Refined to 110 nodes instead, the 1.3 m/s gait leaves it by 0.78°, but the 1.6 m/s
@@ -172,8 +172,8 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 100, coarse: int | 
         Collocation nodes of the half stride.
     coarse : int or tuple of int, optional
         Mesh refinement: the generic guess and the continuations are solved on the first
-        ``coarse`` mesh, the last of them then refined through the others (finer first ones
-        dropped) to ``n_nodes``. ``None``: all on ``n_nodes``.
+        ``coarse`` mesh, the last of them then refined through the others to ``n_nodes`` (a
+        ``coarse`` mesh not coarser than ``n_nodes`` is left out). ``None``: all on ``n_nodes``.
     regularisation : Regularisation
         Weights of the gait's regularisers (the generic guess is first solved with
         :data:`GUESS_REGULARISATION`, then continued to these).
@@ -192,10 +192,11 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 100, coarse: int | 
 
     urdf = body7(params)
     final = problem if problem is not None else HalfStride(load(urdf).model, n_nodes=n_nodes)
-    meshes = [HalfStride(final.model, n_nodes=m) for m in np.atleast_1d(coarse if coarse is not None else [])
+    meshes = [HalfStride(final.model, n_nodes=int(m)) for m in np.atleast_1d(coarse if coarse is not None else [])
               if m < final.n_nodes] + [final]
 
-    def solve(half: HalfStride, v: float, weights: Regularisation, previous: WalkingSolution | None):
+    def solve(half: HalfStride, v: float, weights: Regularisation,
+              previous: WalkingSolution | None) -> WalkingSolution:
         col = Collocation(half, v, (0.3, 0.8))
         objective = (col.time_mean((col.tau / half.weight) ** 2) + weights.torque_rate * col.torque_rate()
                      + weights.force_rate * col.force_rate() + weights.slipping * col.slipping())
