@@ -9,7 +9,6 @@ import pytest
 from scipy.signal import find_peaks
 
 from gaitdyn.anthropometry import segment_parameters
-from gaitdyn.errors import ConvergenceError
 from gaitdyn.optimal.figures import _stride_from_strike, gait_figures
 from gaitdyn.optimal.predictive import solve_predictive
 from gaitdyn.optimal.solving import solve_chain
@@ -57,18 +56,20 @@ def test_the_predictive_gait_converges_at_1_0_and_1_6_m_s_and_strides_lengthen_w
         assert forward_simulation(g, 0.2)["max_angle_error_deg"] < 1.0
 
 
-@pytest.mark.xfail(strict=True, raises=ConvergenceError,
-                   reason="measured: the generic guess at 1.3 m/s stops at an 'acceptable' point after 563 iterations "
-                   "for this subject (before the speed continuation too: 543 at 1.1 m/s); continuing from the "
-                   "1.80 m male's solution in height, mass and then sex fails at the change of sex")
 def test_the_predictive_gait_converges_for_a_1_65_m_60_kg_female_at_1_1_m_s():
-    """Its failure says which solve failed (here the first)."""
-    try:
-        solve_predictive(segment_parameters(1.65, 60.0, "female"), 1.1)
-    except ConvergenceError as exc:
-        assert str(exc).startswith("predictive gait at 1.3 m/s on 40 nodes (torque rate 1, force rate 1, slipping 1), "
-                                   "from the generic guess: IPOPT ")
-        raise
+    """Another subject's gait is continued from the reference subject's (issue 14's 1.80 m, 72.6 kg
+    male, the one the generic guess is solved for) in four equal steps of the body parameters at
+    1.3 m/s, then in speed: from the guess directly her solve stopped at an "acceptable" point after
+    563 iterations. Her gait is dynamically consistent (RNEA at the nodes, ABA over 0.2 s) and
+    spends a normal share of its cycle in stance (Winter 2009: about 60-64 % at 1.1 m/s)."""
+    female = solve_predictive(segment_parameters(1.65, 60.0, "female"), 1.1)
+    chain = [(s.get("n_nodes", 100), round(s["speed"], 3), s["subject_fraction"]) for s in solve_chain(female.stats)]
+    assert chain == [(40, 1.3, 0.0), (40, 1.3, 0.0), (40, 1.3, 0.0), (40, 1.3, 0.25), (40, 1.3, 0.5), (40, 1.3, 0.75),
+                     (40, 1.3, 1.0), (40, 1.2, 1.0), (40, 1.1, 1.0), (80, 1.1, 1.0), (100, 1.1, 1.0)]
+    assert female.problem.mass == pytest.approx(60.0, rel=1e-9)
+    assert rnea_check(female)["tau_max_abs_Nm"] < 1e-6
+    assert forward_simulation(female, 0.2)["max_angle_error_deg"] < 1.0
+    assert 58.0 <= gait_figures(female)["stance_percent"] <= 66.0
 
 
 def test_rnea_reproduces_the_predicted_torques_at_the_nodes(predicted):

@@ -22,19 +22,26 @@ peaks, braking and propulsion of 0.13 / 0.15 body weights and a 63 % stance; a l
 point slides by at most 3 mm over its stance.
 
 The guess cannot be solved with those weights directly (IPOPT's iteration limit), so it is solved
-with :data:`GUESS_REGULARISATION` (all 1) at :data:`START_SPEED` (1.3 m/s) on 40 nodes, and that
-gait is continued: in the weights (:func:`regularisation_steps`, two steps), then in speed
-(:func:`continuation_speeds`, steps of at most :data:`SPEED_STEP`), each solve started from the
-one before, and the last refined to 80 and then 100 nodes
+with :data:`GUESS_REGULARISATION` (all 1) at :data:`START_SPEED` (1.3 m/s) on 40 nodes, for
+:data:`REFERENCE_SUBJECT` (the 1.80 m, 72.6 kg male), and that gait is continued: in the weights
+(:func:`regularisation_steps`, two steps); to the subject, in equal steps of every body parameter
+(:func:`subject_steps`; a step IPOPT cannot solve is halved, up to :data:`SUBJECT_HALVINGS`
+times); then in speed (:func:`continuation_speeds`, steps of at most :data:`SPEED_STEP`); each
+solve started from the one before, and the last refined to 80 and then 100 nodes
 (:func:`~gaitdyn.optimal.solving.solve_from`). Every solve after the first is warm-started, its
-barrier parameter kept small (:meth:`~gaitdyn.optimal.collocation.Collocation.solve`).
+barrier parameter kept small (:meth:`~gaitdyn.optimal.collocation.Collocation.solve`). From the
+guess directly, the guess's solve stopped short for every other subject tried (1.70 m, 65 kg;
+1.75 m, 72.6 kg and 1.90 m, 85 kg males; 1.60 m, 55 kg, 1.65 m, 60 kg and 1.70 m, 65 kg females);
+by continuation a 1.65 m, 60 kg female at 1.1 m/s takes four steps (72-103 iterations each), a
+1.90 m, 85 kg male four quarter steps (the first of two half steps failed and was halved).
 
 Measured for the 1.80 m, 72.6 kg male (``pipelines/bench_optimal.py``): strides 1.07,
 1.32, 1.47 m at 1.0, 1.3, 1.6 m/s, stance 66.5, 62.9, 60.4 % of the cycle, 34-40 s each; an ABA
 forward simulation driven by the torques leaves the solution by 0.61°, 0.93°, 0.88° within 0.2 s
 (on 80 nodes by 1.4° at 1.3 m/s: the swing ankle, nearly torque-free, swings from -47° to +20°
 after toe-off). Refined to 110 nodes instead, the 1.3 m/s gait leaves it by 0.78°, but the 1.6 m/s
-refinement then stops at an "acceptable" point.
+refinement then stops at an "acceptable" point. Other subjects: the 1.65 m, 60 kg female at
+1.1 m/s 0.60°, a 1.70 m, 65 kg male at 1.2 m/s 0.83°, a 1.90 m, 85 kg male at 1.4 m/s 1.13°.
 
 Examples
 --------
@@ -96,6 +103,13 @@ GUESS_REGULARISATION = Regularisation(1.0, 1.0, 1.0)
 REGULARISATION = Regularisation(0.1, 0.04, 0.01)
 #: Largest factor by which one step of the weights' continuation changes a weight.
 WEIGHT_FACTOR = 10.0
+#: The subject the generic guess is solved for (height m, mass kg, sex): issue 14's. Another
+#: subject's gait is reached from his (:func:`subject_steps`).
+REFERENCE_SUBJECT = (1.80, 72.6, "male")
+#: Largest fraction by which one step of the subject continuation changes a body parameter.
+SUBJECT_STEP = 0.15
+#: A subject step that IPOPT cannot solve is halved, at most this many times.
+SUBJECT_HALVINGS = 3
 
 
 def generic_guess(problem: HalfStride, speed: float):
@@ -158,6 +172,51 @@ def regularisation_steps(target: Regularisation, start: Regularisation = GUESS_R
     return [start, *(Regularisation(*np.exp(a + (b - a) * k / n).tolist()) for k in range(1, n + 1))]
 
 
+def _body_parameters(p) -> np.ndarray:
+    """Every positive body parameter of a subject: height, mass, and each segment's mass, length,
+    CoM position, principal inertias and foot geometry."""
+    values = [p.height, p.mass]
+    for seg in p.segments.values():
+        values += [seg.mass, seg.length, seg.com, *seg.inertia]
+        values += [v for v in (seg.ankle_from_heel, seg.ankle_height) if v is not None]
+    return np.array(values)
+
+
+def _blend(a, b, t: float):
+    """The subject ``(1 - t) a + t b``, parameter by parameter (``b``'s sex and table)."""
+    def mix(x, y):
+        return None if x is None else (1.0 - t) * x + t * y
+
+    segments = {name: dataclasses.replace(
+        sa, mass=mix(sa.mass, sb.mass), length=mix(sa.length, sb.length), com=mix(sa.com, sb.com),
+        inertia=tuple(mix(x, y) for x, y in zip(sa.inertia, sb.inertia, strict=True)),
+        ankle_from_heel=mix(sa.ankle_from_heel, sb.ankle_from_heel), ankle_height=mix(sa.ankle_height, sb.ankle_height))
+        for (name, sa), sb in zip(a.segments.items(), b.segments.values(), strict=True)}
+    return dataclasses.replace(b, height=mix(a.height, b.height), mass=mix(a.mass, b.mass), segments=segments,
+                               hip_half_width=mix(a.hip_half_width, b.hip_half_width))
+
+
+def subject_steps(target, reference=None, step: float = SUBJECT_STEP) -> int:
+    """How many equal steps of the body parameters take ``reference``'s gait to ``target``'s.
+
+    None of them changes any parameter by more than a fraction ``step``; ``reference`` is
+    :data:`REFERENCE_SUBJECT` from ``target``'s table by default. 0: ``target`` is the reference.
+
+    Examples
+    --------
+    >>> from gaitdyn.anthropometry import segment_parameters
+    >>> [subject_steps(segment_parameters(*s)) for s in ((1.80, 72.6, "male"), (1.75, 72.6, "male"),
+    ...                                                 (1.65, 60.0, "female"))]
+    [0, 1, 4]
+    """
+    from gaitdyn.anthropometry import segment_parameters
+
+    if reference is None:
+        reference = segment_parameters(*REFERENCE_SUBJECT, table=target.table)
+    change = np.abs(np.log(_body_parameters(target) / _body_parameters(reference))).max()
+    return int(np.ceil(change / np.log1p(step) - 1e-9))
+
+
 def solve_predictive(params, speed: float, *, n_nodes: int = 100, coarse: int | tuple[int, ...] | None = (40, 80),
                      regularisation: Regularisation = REGULARISATION, problem: HalfStride | None = None,
                      verbose: bool = False) -> WalkingSolution:
@@ -166,6 +225,7 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 100, coarse: int | 
     Parameters
     ----------
     params : SubjectParameters
+        Any subject (another than :data:`REFERENCE_SUBJECT` is reached by continuation from his gait).
     speed : float
         m/s.
     n_nodes : int
@@ -186,17 +246,22 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 100, coarse: int | 
     -------
     WalkingSolution
         Its ``stats``: IPOPT's of the last solve, each holding the one before it under ``"coarse"``
-        (its ``n_nodes``, ``speed`` and ``regularisation`` say which it was).
+        (its ``n_nodes``, ``speed``, ``regularisation`` and ``subject_fraction``, 0 for the
+        reference subject and 1 for ``params``, say which it was).
     """
+    from gaitdyn.anthropometry import segment_parameters
     from gaitdyn.models import body7, load
 
     urdf = body7(params)
     final = problem if problem is not None else HalfStride(load(urdf).model, n_nodes=n_nodes)
     meshes = [HalfStride(final.model, n_nodes=int(m)) for m in np.atleast_1d(coarse if coarse is not None else [])
               if m < final.n_nodes] + [final]
+    reference = segment_parameters(*REFERENCE_SUBJECT, table=params.table)
+    n_steps = subject_steps(params, reference)
+    named = f"the {reference.height:g} m, {reference.mass:g} kg {reference.sex}"
 
-    def solve(half: HalfStride, v: float, weights: Regularisation,
-              previous: WalkingSolution | None) -> WalkingSolution:
+    def solve(half: HalfStride, v: float, weights: Regularisation, previous: WalkingSolution | None,
+              fraction: float = 1.0, body=urdf) -> WalkingSolution:
         col = Collocation(half, v, (0.3, 0.8))
         objective = (col.time_mean((col.tau / half.weight) ** 2) + weights.torque_rate * col.torque_rate()
                      + weights.force_rate * col.force_rate() + weights.slipping * col.slipping())
@@ -206,7 +271,9 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 100, coarse: int | 
             guess = (s, sd, sdd, float(np.clip(duration, 0.31, 0.79)))
         start = ("the generic guess" if previous is None
                  else f"the {previous.speed:g} m/s gait on {previous.problem.n_nodes} nodes")
-        where = f"predictive gait at {v:g} m/s on {half.n_nodes} nodes ({weights}), from {start}"
+        who = ("" if fraction == 1.0 else f" of {named}" if fraction == 0.0
+               else f" of a subject {100 * fraction:.0f} % of the way from {named}")
+        where = f"predictive gait{who} at {v:g} m/s on {half.n_nodes} nodes ({weights}), from {start}"
         if verbose:
             print(where, flush=True)
         try:
@@ -214,11 +281,31 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 100, coarse: int | 
         except ConvergenceError as exc:
             raise ConvergenceError(f"{where}: {exc}") from exc
         stats["regularisation"] = dataclasses.asdict(weights)
-        return make_solution("predictive", urdf, col, values, stats)
+        stats["subject_fraction"] = fraction
+        return make_solution("predictive", body, col, values, stats)
 
     sol = None
-    for weights in regularisation_steps(regularisation):
-        sol = solve(meshes[0], START_SPEED, weights, sol)
+    if n_steps:  # the guess is solved for the reference subject, whose gait is continued to this one's
+        body = body7(reference)
+        half = HalfStride(load(body).model, n_nodes=meshes[0].n_nodes)
+        for weights in regularisation_steps(regularisation):
+            sol = solve(half, START_SPEED, weights, sol, 0.0, body)
+        done, step = 0.0, 1.0 / n_steps
+        while done < 1.0:
+            fraction = min(1.0, done + step)
+            body = urdf if fraction == 1.0 else body7(_blend(reference, params, fraction))
+            half = meshes[0] if fraction == 1.0 else HalfStride(load(body).model, n_nodes=meshes[0].n_nodes)
+            try:
+                sol = solve(half, START_SPEED, regularisation, sol, fraction, body)
+            except ConvergenceError:
+                if step * n_steps * 2**SUBJECT_HALVINGS <= 1.0 + 1e-9:
+                    raise
+                step /= 2
+                continue
+            done = fraction
+    else:
+        for weights in regularisation_steps(regularisation):
+            sol = solve(meshes[0], START_SPEED, weights, sol)
     for v in continuation_speeds(speed)[1:]:
         sol = solve(meshes[0], v, regularisation, sol)
     for half in meshes[1:]:
