@@ -72,6 +72,18 @@ def test_the_predictive_gait_converges_for_a_1_65_m_60_kg_female_at_1_1_m_s():
     assert 58.0 <= gait_figures(female)["stance_percent"] <= 66.0
 
 
+def test_a_subject_step_that_does_not_converge_is_halved(capsys):
+    """The 1.90 m, 85 kg male is two subject steps from the reference: the first (half way) does
+    not converge, and is solved in two quarter steps instead; the failed attempt is announced,
+    and the chain holds only the solves that converged (40 nodes only, at 1.3 m/s: no speed steps)."""
+    sol = solve_predictive(segment_parameters(1.90, 85.0, "male"), 1.3, n_nodes=40, coarse=None, verbose=True)
+    out = capsys.readouterr().out
+    assert [s["subject_fraction"] for s in solve_chain(sol.stats)] == [0.0, 0.0, 0.0, 0.25, 0.5, 0.75, 1.0]
+    assert "predictive gait of a subject 50 % of the way from the 1.8 m, 72.6 kg male at 1.3 m/s" in out
+    assert out.count("; halving the subject step\n") == 1
+    assert sol.problem.mass == pytest.approx(85.0, rel=1e-9) and rnea_check(sol)["tau_max_abs_Nm"] < 1e-6
+
+
 def test_rnea_reproduces_the_predicted_torques_at_the_nodes(predicted):
     err = rnea_check(predicted)
     assert err["tau_max_abs_Nm"] < 1e-6

@@ -225,7 +225,7 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 100, coarse: int | 
     Parameters
     ----------
     params : SubjectParameters
-        Any subject (another than :data:`REFERENCE_SUBJECT` is reached by continuation from his gait).
+        Any subject (one other than :data:`REFERENCE_SUBJECT` is reached by continuation from his gait).
     speed : float
         m/s.
     n_nodes : int
@@ -292,14 +292,16 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 100, coarse: int | 
             sol = solve(half, START_SPEED, weights, sol, 0.0, body)
         done, step = 0.0, 1.0 / n_steps
         while done < 1.0:
-            fraction = min(1.0, done + step)
+            fraction = 1.0 if done + step > 1.0 - 1e-9 else done + step
             body = urdf if fraction == 1.0 else body7(_blend(reference, params, fraction))
             half = meshes[0] if fraction == 1.0 else HalfStride(load(body).model, n_nodes=meshes[0].n_nodes)
             try:
                 sol = solve(half, START_SPEED, regularisation, sol, fraction, body)
-            except ConvergenceError:
+            except ConvergenceError as exc:
                 if step * n_steps * 2**SUBJECT_HALVINGS <= 1.0 + 1e-9:
                     raise
+                if verbose:
+                    print(f"{exc}; halving the subject step", flush=True)
                 step /= 2
                 continue
             done = fraction
