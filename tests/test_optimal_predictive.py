@@ -133,7 +133,7 @@ def test_the_vertical_grf_has_two_peaks(predicted):
 
 
 def test_aba_forward_simulation_follows_the_predicted_gait_for_0_2_s(predicted):
-    """Issue 14's dynamic consistency: the gait refined to 100 nodes (on its 80 nodes: 1.4 deg)."""
+    """Issue 14's dynamic consistency: the gait refined to 100 nodes (on its 80 nodes: 1.6 deg)."""
     error = forward_simulation(predicted, 0.2)["max_angle_error_deg"]
     print(f"\nABA driven by the predicted torques: max angle error {error:.2f} deg over 0.2 s")
     assert error < 1.0

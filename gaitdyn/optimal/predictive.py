@@ -38,7 +38,7 @@ by continuation a 1.65 m, 60 kg female at 1.1 m/s takes four steps (72-103 itera
 Measured for the 1.80 m, 72.6 kg male (``pipelines/bench_optimal.py``): strides 1.07,
 1.32, 1.47 m at 1.0, 1.3, 1.6 m/s, stance 66.5, 62.9, 60.4 % of the cycle, 34-40 s each; an ABA
 forward simulation driven by the torques leaves the solution by 0.61°, 0.93°, 0.88° within 0.2 s
-(on 80 nodes by 1.4° at 1.3 m/s: the swing ankle, nearly torque-free, swings from -47° to +20°
+(on 80 nodes by 1.6° at 1.3 m/s: the swing ankle, nearly torque-free, swings from -47° to +20°
 after toe-off). Refined to 110 nodes instead, the 1.3 m/s gait leaves it by 0.78°, but the 1.6 m/s
 refinement then stops at an "acceptable" point. Other subjects: the 1.65 m, 60 kg female at
 1.1 m/s 0.60°, a 1.70 m, 65 kg male at 1.2 m/s 0.83°, a 1.90 m, 85 kg male at 1.4 m/s 1.13°.
