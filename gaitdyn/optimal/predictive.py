@@ -108,6 +108,9 @@ WEIGHT_FACTOR = 10.0
 REFERENCE_SUBJECT = (1.80, 72.6, "male")
 #: Largest fraction by which one step of the subject continuation changes a body parameter.
 SUBJECT_STEP = 0.15
+#: The body parameters of a segment that the subject continuation steps (fields of
+#: :class:`~gaitdyn.anthropometry.scaling.Segment`).
+SEGMENT_PARAMETERS = ("mass", "length", "com", "inertia", "ankle_from_heel", "ankle_height")
 #: A subject step that IPOPT cannot solve is halved, at most this many times.
 SUBJECT_HALVINGS = 3
 
@@ -172,26 +175,30 @@ def regularisation_steps(target: Regularisation, start: Regularisation = GUESS_R
     return [start, *(Regularisation(*np.exp(a + (b - a) * k / n).tolist()) for k in range(1, n + 1))]
 
 
+def _segment_values(seg) -> dict:
+    """The body parameters of a segment that the subject continuation steps (numbers, or the
+    inertias' tuple), by field name: those of :data:`SEGMENT_PARAMETERS` that it has."""
+    return {k: getattr(seg, k) for k in SEGMENT_PARAMETERS if getattr(seg, k) is not None}
+
+
 def _body_parameters(p) -> np.ndarray:
-    """Every positive body parameter of a subject: height, mass, and each segment's mass, length,
-    CoM position, principal inertias and foot geometry."""
+    """Every positive body parameter of a subject: height, mass and :func:`_segment_values`."""
     values = [p.height, p.mass]
     for seg in p.segments.values():
-        values += [seg.mass, seg.length, seg.com, *seg.inertia]
-        values += [v for v in (seg.ankle_from_heel, seg.ankle_height) if v is not None]
-    return np.array(values)
+        for v in _segment_values(seg).values():
+            values += list(np.atleast_1d(v))
+    return np.array(values, float)
 
 
 def _blend(a, b, t: float):
     """The subject ``(1 - t) a + t b``, parameter by parameter (``b``'s sex and table)."""
     def mix(x, y):
-        return None if x is None else (1.0 - t) * x + t * y
+        if isinstance(x, tuple):
+            return tuple(mix(u, w) for u, w in zip(x, y, strict=True))
+        return (1.0 - t) * x + t * y
 
-    segments = {name: dataclasses.replace(
-        sa, mass=mix(sa.mass, sb.mass), length=mix(sa.length, sb.length), com=mix(sa.com, sb.com),
-        inertia=tuple(mix(x, y) for x, y in zip(sa.inertia, sb.inertia, strict=True)),
-        ankle_from_heel=mix(sa.ankle_from_heel, sb.ankle_from_heel), ankle_height=mix(sa.ankle_height, sb.ankle_height))
-        for (name, sa), sb in zip(a.segments.items(), b.segments.values(), strict=True)}
+    segments = {name: dataclasses.replace(sa, **{k: mix(v, getattr(sb, k)) for k, v in _segment_values(sa).items()})
+                for (name, sa), sb in zip(a.segments.items(), b.segments.values(), strict=True)}
     return dataclasses.replace(b, height=mix(a.height, b.height), mass=mix(a.mass, b.mass), segments=segments,
                                hip_half_width=mix(a.hip_half_width, b.hip_half_width))
 
@@ -284,30 +291,29 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 100, coarse: int | 
         stats["subject_fraction"] = fraction
         return make_solution("predictive", body, col, values, stats)
 
-    sol = None
     if n_steps:  # the guess is solved for the reference subject, whose gait is continued to this one's
         body = body7(reference)
-        half = HalfStride(load(body).model, n_nodes=meshes[0].n_nodes)
-        for weights in regularisation_steps(regularisation):
-            sol = solve(half, START_SPEED, weights, sol, 0.0, body)
-        done, step = 0.0, 1.0 / n_steps
-        while done < 1.0:
-            fraction = 1.0 if done + step > 1.0 - 1e-9 else done + step
-            body = urdf if fraction == 1.0 else body7(_blend(reference, params, fraction))
-            half = meshes[0] if fraction == 1.0 else HalfStride(load(body).model, n_nodes=meshes[0].n_nodes)
-            try:
-                sol = solve(half, START_SPEED, regularisation, sol, fraction, body)
-            except ConvergenceError as exc:
-                if step * n_steps * 2**SUBJECT_HALVINGS <= 1.0 + 1e-9:
-                    raise
-                if verbose:
-                    print(f"{exc}; halving the subject step", flush=True)
-                step /= 2
-                continue
-            done = fraction
+        half, done = HalfStride(load(body).model, n_nodes=meshes[0].n_nodes), 0.0
     else:
-        for weights in regularisation_steps(regularisation):
-            sol = solve(meshes[0], START_SPEED, weights, sol)
+        body, half, done = urdf, meshes[0], 1.0
+    sol = None
+    for weights in regularisation_steps(regularisation):
+        sol = solve(half, START_SPEED, weights, sol, done, body)
+    step = 1.0 / max(n_steps, 1)
+    while done < 1.0:
+        fraction = 1.0 if done + step > 1.0 - 1e-9 else done + step
+        body = urdf if fraction == 1.0 else body7(_blend(reference, params, fraction))
+        half = meshes[0] if fraction == 1.0 else HalfStride(load(body).model, n_nodes=meshes[0].n_nodes)
+        try:
+            sol = solve(half, START_SPEED, regularisation, sol, fraction, body)
+        except ConvergenceError as exc:
+            if step * n_steps * 2**SUBJECT_HALVINGS <= 1.0 + 1e-9:
+                raise
+            if verbose:
+                print(f"{exc}; halving the subject step", flush=True)
+            step /= 2
+            continue
+        done = fraction
     for v in continuation_speeds(speed)[1:]:
         sol = solve(meshes[0], v, regularisation, sol)
     for half in meshes[1:]:
