@@ -14,7 +14,7 @@ from gaitdyn.anthropometry import segment_parameters
 from gaitdyn.cli import main
 from gaitdyn.optimal.figures import gait_figures
 from gaitdyn.optimal.tracking import solve_tracking, winter_reference
-from gaitdyn.optimal.verify import forward_simulation, rnea_check
+from gaitdyn.optimal.verify import consistency, forward_simulation, rnea_check
 from gaitdyn.trajectory import Trajectory
 
 
@@ -51,6 +51,7 @@ def test_aba_forward_simulation_follows_the_solution_for_0_2_s(tracking):
     sim = forward_simulation(tracking, 0.2)
     print(f"ABA driven by the solution's torques: max angle error {sim['max_angle_error_deg']:.2f} deg over 0.2 s")
     assert sim["max_angle_error_deg"] < 1.0
+    assert consistency(tracking)["consistent"]  # what gaitdyn simulate reports: no warning at the default mesh
 
 
 def test_resampled_gait_is_periodic_and_left_right_symmetric(tracking):
@@ -188,10 +189,19 @@ def test_simulate_writes_the_solution(tmp_path, capsys, reference):
     out = tmp_path / "walk"
     code = main(["simulate", "--height", "1.8", "--mass", "72.6", "--sex", "male", "--speed", "1.3",
                  "--track", "winter", "--nodes", "40", "-o", str(out)])  # one 40-node solve: the outputs, quickly
-    text = capsys.readouterr().out
+    captured = capsys.readouterr()
+    text = captured.out
     assert code == 0
     assert "iter" in text and "objective" in text  # IPOPT's progress was printed
     assert re.search(r"tracking gait: Solve_Succeeded in \d+ iterations on 40 nodes, [\d.]+ s;", text)
+    # 40 nodes do not resolve the contact: the ABA simulation driven by their torques leaves them by
+    # about 16 deg within 0.2 s (README), which the console and summary.json say instead of keeping silent
+    line = re.search(r"dynamic consistency \(Pinocchio\): RNEA gives the torques to (\S+) N m; ABA, driven by "
+                     r"them, follows the angles within ([\d.]+) deg over 0.2 s\n", text)
+    assert line and float(line[1]) < 1e-6 and float(line[2]) > 5.0
+    warning = [w for w in captured.err.splitlines() if w.startswith("warning:")]
+    assert len(warning) == 1 and f"leaves the solution by {float(line[2]):.1f} deg" in warning[0]
+    assert "solve on more --nodes" in warning[0]
     names = {p.name for p in out.iterdir()}
     assert {"trajectory.npz", "torques.csv", "grf.csv", "angles.png", "moments.png", "grf.png", "replay.html",
             "summary.json"} <= names
@@ -199,6 +209,9 @@ def test_simulate_writes_the_solution(tmp_path, capsys, reference):
     assert traj.q.shape[1] == 10 and set(traj.forces) == {"sole_r", "sole_l"}
     summary = json.loads((out / "summary.json").read_text())
     assert summary["solver"]["status"] == "Solve_Succeeded"
+    check = summary["consistency"]
+    assert check["consistent"] is False and check["aba_max_angle_error_deg"] == pytest.approx(float(line[2]), abs=0.006)
+    assert check["rnea_torque_max_abs_Nm"] < 1e-6 and check["rnea_root_max_abs"] < 1e-6
     header = (out / "grf.csv").read_text().splitlines()[0].split(",")
     assert header == ["time_s", "Fx_r_N", "Fy_r_N", "cop_x_r_m", "Fx_l_N", "Fy_l_N", "cop_x_l_m"]
 

@@ -1,29 +1,38 @@
 """The predictive (minimum-effort) gait of gaitdyn.optimal at 1.3 m/s: what issue 14 asks of it.
 
-One solve of a 1.80 m, 72.6 kg male from the generic guess (40 nodes, refined to 80 and 100), no
-normative data (it needs no file from ``../shared``), shared by the module.
+The generic guess is solved once for the 1.80 m, 72.6 kg male (``reference_start``: 40 nodes, the
+weights continued) and shared by the module's gaits, which continue it (his at 1.3 m/s refined to
+80 and 100 nodes); no normative data (no file from ``../shared`` is needed).
 """
+
+import dataclasses
 
 import numpy as np
 import pytest
 from scipy.signal import find_peaks
 
 from gaitdyn.anthropometry import segment_parameters
+from gaitdyn.errors import ModelError
 from gaitdyn.optimal.figures import _stride_from_strike, gait_figures
-from gaitdyn.optimal.predictive import solve_predictive
+from gaitdyn.optimal.predictive import REGULARISATION, reference_start, solve_predictive
 from gaitdyn.optimal.solving import solve_chain
 from gaitdyn.optimal.verify import forward_simulation, rnea_check
 
 
 @pytest.fixture(scope="module")
-def predicted():
-    return solve_predictive(segment_parameters(1.80, 72.6, "male"), 1.3)
+def start():
+    return reference_start()
 
 
 @pytest.fixture(scope="module")
-def slow_and_fast():
+def predicted(start):
+    return solve_predictive(segment_parameters(1.80, 72.6, "male"), 1.3, start=start)
+
+
+@pytest.fixture(scope="module")
+def slow_and_fast(start):
     params = segment_parameters(1.80, 72.6, "male")
-    return solve_predictive(params, 1.0), solve_predictive(params, 1.6)
+    return solve_predictive(params, 1.0, start=start), solve_predictive(params, 1.6, start=start)
 
 
 def _solves(sol) -> list[tuple[int, float, float]]:
@@ -56,13 +65,13 @@ def test_the_predictive_gait_converges_at_1_0_and_1_6_m_s_and_strides_lengthen_w
         assert forward_simulation(g, 0.2)["max_angle_error_deg"] < 1.0
 
 
-def test_the_predictive_gait_converges_for_a_1_65_m_60_kg_female_at_1_1_m_s():
+def test_the_predictive_gait_converges_for_a_1_65_m_60_kg_female_at_1_1_m_s(start):
     """Another subject's gait is continued from the reference subject's (issue 14's 1.80 m, 72.6 kg
     male, the one the generic guess is solved for) in four equal steps of the body parameters at
     1.3 m/s, then in speed: from the guess directly her solve stopped at an "acceptable" point after
     563 iterations. Her gait is dynamically consistent (RNEA at the nodes, ABA over 0.2 s) and
     spends a normal share of its cycle in stance (Winter 2009: about 60-64 % at 1.1 m/s)."""
-    female = solve_predictive(segment_parameters(1.65, 60.0, "female"), 1.1)
+    female = solve_predictive(segment_parameters(1.65, 60.0, "female"), 1.1, start=start)
     chain = [(s.get("n_nodes", 100), round(s["speed"], 3), s["subject_fraction"]) for s in solve_chain(female.stats)]
     assert chain == [(40, 1.3, 0.0), (40, 1.3, 0.0), (40, 1.3, 0.0), (40, 1.3, 0.25), (40, 1.3, 0.5), (40, 1.3, 0.75),
                      (40, 1.3, 1.0), (40, 1.2, 1.0), (40, 1.1, 1.0), (80, 1.1, 1.0), (100, 1.1, 1.0)]
@@ -72,16 +81,28 @@ def test_the_predictive_gait_converges_for_a_1_65_m_60_kg_female_at_1_1_m_s():
     assert 58.0 <= gait_figures(female)["stance_percent"] <= 66.0
 
 
-def test_a_subject_step_that_does_not_converge_is_halved(capsys):
+def test_a_subject_step_that_does_not_converge_is_halved(start, capsys):
     """The 1.90 m, 85 kg male is two subject steps from the reference: the first (half way) does
     not converge, and is solved in two quarter steps instead; the failed attempt is announced,
     and the chain holds only the solves that converged (40 nodes only, at 1.3 m/s: no speed steps)."""
-    sol = solve_predictive(segment_parameters(1.90, 85.0, "male"), 1.3, n_nodes=40, coarse=None, verbose=True)
+    sol = solve_predictive(segment_parameters(1.90, 85.0, "male"), 1.3, n_nodes=40, coarse=None, start=start,
+                           verbose=True)
     out = capsys.readouterr().out
     assert [s["subject_fraction"] for s in solve_chain(sol.stats)] == [0.0, 0.0, 0.0, 0.25, 0.5, 0.75, 1.0]
     assert "predictive gait of a subject 50 % of the way from the 1.8 m, 72.6 kg male at 1.3 m/s" in out
     assert out.count("; halving the subject step\n") == 1
     assert sol.problem.mass == pytest.approx(85.0, rel=1e-9) and rnea_check(sol)["tau_max_abs_Nm"] < 1e-6
+
+
+def test_a_start_that_is_not_the_continuations_is_refused(start):
+    """A start on another mesh, or solved with other weights, would silently begin the continuation
+    somewhere else: refused, naming what does not match, before anything is solved."""
+    params = segment_parameters(1.65, 60.0, "female")
+    with pytest.raises(ModelError, match="it lacks 60 nodes;"):
+        solve_predictive(params, 1.1, n_nodes=60, coarse=None, start=start)
+    other = dataclasses.replace(REGULARISATION, slipping=0.1)
+    with pytest.raises(ModelError, match=r"it lacks the weights \(torque rate 0.1, force rate 0.04, slipping 0.1\)"):
+        solve_predictive(params, 1.1, regularisation=other, start=start)
 
 
 def test_rnea_reproduces_the_predicted_torques_at_the_nodes(predicted):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from gaitdyn.errors import ModelError
@@ -48,6 +49,7 @@ def run(args) -> int:
     from gaitdyn.io import output_dir
     from gaitdyn.optimal.figures import gait_figures
     from gaitdyn.optimal.outputs import write_solution
+    from gaitdyn.optimal.verify import consistency
     from gaitdyn.viz import write_html
     from gaitdyn.viz.solution_plots import plot_solution
 
@@ -70,15 +72,43 @@ def run(args) -> int:
         reference = None
         sol = solve_predictive(params, args.speed, verbose=True, **nodes)
     figs = gait_figures(sol, reference)
+    check = consistency(sol)
     with output_dir(out) as tmp:
-        paths = write_solution(sol, tmp, n_strides=args.strides, figures=figs)
+        paths = write_solution(sol, tmp, n_strides=args.strides, figures=figs, consistency=check)
         paths += plot_solution(sol, figs, tmp)
         write_html(tmp / "trajectory.npz", tmp / "replay.html")
         paths.append(tmp / "replay.html")
     print(f"{sol.kind} gait: {solve_summary(sol)}; stride {sol.stride_length:.3f} m in {sol.stride_time:.3f} s; "
           f"stance {figs['stance_percent']:.1f} %")
+    print(consistency_line(check))
+    if not check["consistent"]:
+        print(f"warning: {inconsistency_warning(check)}", file=sys.stderr)
     print(f"wrote {', '.join(sorted(p.name for p in paths))} to {out}")
     return 0
+
+
+def consistency_line(check: dict) -> str:
+    """The console's line of :func:`gaitdyn.optimal.verify.consistency`.
+
+    Examples
+    --------
+    >>> consistency_line({"rnea_torque_max_abs_Nm": 2e-13, "aba_max_angle_error_deg": 0.61, "aba_seconds": 0.2})
+    'dynamic consistency (Pinocchio): RNEA gives the torques to 2e-13 N m; ABA, driven by them, follows the \
+angles within 0.61 deg over 0.2 s'
+    """
+    return (f"dynamic consistency (Pinocchio): RNEA gives the torques to {check['rnea_torque_max_abs_Nm']:.2g} N m; "
+            f"ABA, driven by them, follows the angles within {check['aba_max_angle_error_deg']:.2f} deg over "
+            f"{check['aba_seconds']:g} s")
+
+
+def inconsistency_warning(check: dict) -> str:
+    """What a solution whose forward simulation leaves it (``consistent`` false) means, and what to do."""
+    from gaitdyn.optimal.verify import ABA_TOLERANCE_DEG
+
+    return (f"the forward simulation leaves the solution by {check['aba_max_angle_error_deg']:.1f} deg within "
+            f"{check['aba_seconds']:g} s (more than {ABA_TOLERANCE_DEG:g} deg): the collocation mesh does not resolve "
+            "this gait's dynamics, and its torques and forces are those of the discretised problem; solve on more "
+            "--nodes")
 
 
 def solve_summary(sol) -> str:

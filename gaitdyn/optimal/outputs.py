@@ -9,8 +9,9 @@ Written into a folder (the caller makes it atomic with :func:`gaitdyn.io.output_
 ``grf.csv``
     time (s) and per foot Fx, Fy (N, on the foot, world) and CoP x (m; empty where unloaded);
 ``summary.json``
-    solver statistics and the figures of :func:`gaitdyn.optimal.figures.gait_figures` (null
-    where a figure does not exist, such as the second vGRF peak of a single-peaked curve).
+    solver statistics, the figures of :func:`gaitdyn.optimal.figures.gait_figures` (null
+    where a figure does not exist, such as the second vGRF peak of a single-peaked curve) and,
+    under ``consistency``, Pinocchio's checks (:func:`gaitdyn.optimal.verify.consistency`).
 """
 
 from __future__ import annotations
@@ -28,8 +29,11 @@ def _csv(path: Path, header, columns) -> None:
     np.savetxt(path, np.column_stack(columns), delimiter=",", header=",".join(header), comments="", fmt="%.10g")
 
 
-def write_solution(sol, folder, *, n_strides: int = 2, figures: dict | None = None) -> list[Path]:
+def write_solution(sol, folder, *, n_strides: int = 2, figures: dict | None = None,
+                   consistency: dict | None = None) -> list[Path]:
     """Write the data files of the module docstring into ``folder``; returns their paths.
+
+    ``summary.json`` is written with ``figures``, and holds ``consistency`` when it is given.
 
     The plots and the replay are drawn by :func:`gaitdyn.viz.solution_plots.plot_solution` and
     :func:`gaitdyn.viz.write_html` (computation draws nothing).
@@ -52,6 +56,8 @@ def write_solution(sol, folder, *, n_strides: int = 2, figures: dict | None = No
                    ("angles_deg", "moment_curves", "reference_deg")}
         summary["solver"] = sol.stats
         summary["kind"] = sol.kind
+        if consistency is not None:
+            summary["consistency"] = consistency
         (folder / "summary.json").write_text(json_text(summary, indent=2) + "\n")
         paths.append(folder / "summary.json")
     return paths

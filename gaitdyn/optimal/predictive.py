@@ -28,12 +28,14 @@ with :data:`GUESS_REGULARISATION` (all 1) at :data:`START_SPEED` (1.3 m/s) on 40
 (:func:`subject_steps`; a step IPOPT cannot solve is halved, up to :data:`SUBJECT_HALVINGS`
 times); then in speed (:func:`continuation_speeds`, steps of at most :data:`SPEED_STEP`); each
 solve started from the one before, and the last refined to 80 and then 100 nodes
-(:func:`~gaitdyn.optimal.solving.solve_from`). Every solve after the first is warm-started, its
-barrier parameter kept small (:meth:`~gaitdyn.optimal.collocation.Collocation.solve`). From the
-guess directly, the guess's solve stopped short for every other subject tried (1.70 m, 65 kg;
-1.75 m, 72.6 kg and 1.90 m, 85 kg males; 1.60 m, 55 kg, 1.65 m, 60 kg and 1.70 m, 65 kg females);
-by continuation a 1.65 m, 60 kg female at 1.1 m/s takes four steps (72-103 iterations each), a
-1.90 m, 85 kg male four quarter steps (the first of two half steps failed and was halved).
+(:func:`~gaitdyn.optimal.solving.solve_from`). The start, the reference subject's gait at the
+small weights (:func:`reference_start`), can be solved once and shared by several gaits
+(``start=``). Every solve after the first is warm-started, its barrier parameter kept small
+(:meth:`~gaitdyn.optimal.collocation.Collocation.solve`). From the guess directly, the guess's
+solve stopped short for every other subject tried (1.70 m, 65 kg; 1.75 m, 72.6 kg and 1.90 m, 85
+kg males; 1.60 m, 55 kg, 1.65 m, 60 kg and 1.70 m, 65 kg females); by continuation a 1.65 m, 60 kg
+female at 1.1 m/s takes four steps (72-103 iterations each), a 1.90 m, 85 kg male four quarter
+steps (the first of two half steps failed and was halved).
 
 Measured for the 1.80 m, 72.6 kg male (``pipelines/bench_optimal.py``): strides 1.07,
 1.32, 1.47 m at 1.0, 1.3, 1.6 m/s, stance 66.5, 62.9, 60.4 % of the cycle, 34-40 s each; an ABA
@@ -58,7 +60,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaitdyn.errors import ConvergenceError
+from gaitdyn.errors import ConvergenceError, ModelError
 from gaitdyn.optimal.collocation import Collocation, HalfStride
 from gaitdyn.optimal.solution import WalkingSolution
 from gaitdyn.optimal.solving import make_solution, pelvis_height, solve_from
@@ -224,9 +226,102 @@ def subject_steps(target, reference=None, step: float = SUBJECT_STEP) -> int:
     return int(np.ceil(change / np.log1p(step) - 1e-9))
 
 
+def _reference(table: str):
+    """:data:`REFERENCE_SUBJECT` from ``table``, and how the console names him."""
+    from gaitdyn.anthropometry import segment_parameters
+
+    reference = segment_parameters(*REFERENCE_SUBJECT, table=table)
+    return reference, f"the {reference.height:g} m, {reference.mass:g} kg {reference.sex}"
+
+
+def _solve(half: HalfStride, v: float, weights: Regularisation, previous: WalkingSolution | None, fraction: float,
+           body: str, named: str, verbose: bool) -> WalkingSolution:
+    """One solve of the continuation: the gait of ``body`` (a URDF, ``fraction`` of the way from
+    the reference subject, ``named``, to the subject) at ``v`` m/s on ``half``'s mesh with these
+    weights, from ``previous`` or, without it, from the generic guess."""
+    col = Collocation(half, v, (0.3, 0.8))
+    objective = (col.time_mean((col.tau / half.weight) ** 2) + weights.torque_rate * col.torque_rate()
+                 + weights.force_rate * col.force_rate() + weights.slipping * col.slipping())
+    guess = None
+    if previous is None:
+        s, sd, sdd, duration = generic_guess(half, v)
+        guess = (s, sd, sdd, float(np.clip(duration, 0.31, 0.79)))
+    start = ("the generic guess" if previous is None
+             else f"the {previous.speed:g} m/s gait on {previous.problem.n_nodes} nodes")
+    who = ("" if fraction == 1.0 else f" of {named}" if fraction == 0.0
+           else f" of a subject {100 * fraction:.0f} % of the way from {named}")
+    where = f"predictive gait{who} at {v:g} m/s on {half.n_nodes} nodes ({weights}), from {start}"
+    if verbose:
+        print(where, flush=True)
+    try:
+        values, stats = solve_from(col, objective, guess, previous, verbose=verbose, warm=True)
+    except ConvergenceError as exc:
+        raise ConvergenceError(f"{where}: {exc}") from exc
+    stats["regularisation"] = dataclasses.asdict(weights)
+    stats["subject_fraction"] = fraction
+    return make_solution("predictive", body, col, values, stats)
+
+
+def reference_start(table: str = "de_leva", *, n_nodes: int = 40, regularisation: Regularisation = REGULARISATION,
+                    verbose: bool = False) -> WalkingSolution:
+    """Where every predictive gait starts: the generic guess solved for :data:`REFERENCE_SUBJECT`.
+
+    Solved at :data:`START_SPEED` on ``n_nodes`` with :data:`GUESS_REGULARISATION`, and continued
+    to ``regularisation`` (:func:`regularisation_steps`). :func:`solve_predictive` computes it
+    unless given it (``start=``): gaits of several speeds or subjects can then share it (about
+    20 s on two cores).
+
+    Parameters
+    ----------
+    table : str
+        The anthropometric table of the subjects it is to start (:func:`gaitdyn.anthropometry.segment_parameters`).
+    n_nodes : int
+        The first mesh of the gaits it is to start (``coarse[0]`` of :func:`solve_predictive`).
+    regularisation : Regularisation
+        Their weights.
+    verbose : bool
+        As in :func:`solve_predictive`.
+
+    Returns
+    -------
+    WalkingSolution
+        Its stats' ``subject_fraction`` is 0 (the reference subject's gait).
+
+    Examples
+    --------
+    >>> from gaitdyn.anthropometry import segment_parameters
+    >>> start = reference_start()                                                        # doctest: +SKIP
+    >>> slow, fast = (solve_predictive(segment_parameters(1.80, 72.6, "male"), v, start=start)
+    ...               for v in (1.0, 1.6))                                               # doctest: +SKIP
+    """
+    from gaitdyn.models import body7, load
+
+    reference, named = _reference(table)
+    body = body7(reference)
+    half = HalfStride(load(body).model, n_nodes=n_nodes)
+    sol = None
+    for weights in regularisation_steps(regularisation):
+        sol = _solve(half, START_SPEED, weights, sol, 0.0, body, named, verbose)
+    return sol
+
+
+def _check_start(start: WalkingSolution, body: str, n_nodes: int, regularisation: Regularisation) -> None:
+    """Refuse a ``start`` that is not :func:`reference_start`'s gait for this continuation."""
+    stats, weights = start.stats, dataclasses.asdict(regularisation)
+    found = {"the reference subject's body": start.urdf == body, f"{n_nodes} nodes": start.problem.n_nodes == n_nodes,
+             f"{START_SPEED:g} m/s": abs(start.speed - START_SPEED) < 1e-9,
+             f"the weights ({regularisation})": np.allclose(  # the last step's exp(log(w)), to rounding
+                 [stats.get("regularisation", {}).get(k, np.nan) for k in weights], list(weights.values()),
+                 rtol=1e-12, atol=0.0)}
+    wrong = [what for what, ok in found.items() if not ok]
+    if start.kind != "predictive" or wrong:
+        raise ModelError(f"start is not this gait's start: it lacks {', '.join(wrong) or 'a predictive gait'}; "
+                         f"give reference_start(n_nodes={n_nodes}, regularisation=...) of the same table and weights")
+
+
 def solve_predictive(params, speed: float, *, n_nodes: int = 100, coarse: int | tuple[int, ...] | None = (40, 80),
                      regularisation: Regularisation = REGULARISATION, problem: HalfStride | None = None,
-                     verbose: bool = False) -> WalkingSolution:
+                     start: WalkingSolution | None = None, verbose: bool = False) -> WalkingSolution:
     """Solve the minimum-effort gait of a ``body7`` subject at ``speed`` m/s (see the module docstring).
 
     Parameters
@@ -246,6 +341,8 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 100, coarse: int | 
         :data:`GUESS_REGULARISATION`, then continued to these).
     problem : HalfStride, optional
         A prebuilt problem of the same model for the final mesh (reuses its node function).
+    start : WalkingSolution, optional
+        :func:`reference_start` of the same table, first mesh and weights, which is then not solved again.
     verbose : bool
         Print a line naming each solve (speed, weights, nodes, what it starts from) and IPOPT's iterations.
 
@@ -255,50 +352,32 @@ def solve_predictive(params, speed: float, *, n_nodes: int = 100, coarse: int | 
         Its ``stats``: IPOPT's of the last solve, each holding the one before it under ``"coarse"``
         (its ``n_nodes``, ``speed``, ``regularisation`` and ``subject_fraction``, 0 for the
         reference subject and 1 for ``params``, say which it was).
+
+    Raises
+    ------
+    ConvergenceError
+        A solve of the continuation that IPOPT did not solve (named in the message).
+    ModelError
+        A ``start`` that is not this continuation's (its subject, mesh, speed or weights).
     """
-    from gaitdyn.anthropometry import segment_parameters
     from gaitdyn.models import body7, load
 
     urdf = body7(params)
     final = problem if problem is not None else HalfStride(load(urdf).model, n_nodes=n_nodes)
     meshes = [HalfStride(final.model, n_nodes=int(m)) for m in np.atleast_1d(coarse if coarse is not None else [])
               if m < final.n_nodes] + [final]
-    reference = segment_parameters(*REFERENCE_SUBJECT, table=params.table)
+    reference, named = _reference(params.table)
     n_steps = subject_steps(params, reference)
-    named = f"the {reference.height:g} m, {reference.mass:g} kg {reference.sex}"
 
-    def solve(half: HalfStride, v: float, weights: Regularisation, previous: WalkingSolution | None,
-              fraction: float = 1.0, body=urdf) -> WalkingSolution:
-        col = Collocation(half, v, (0.3, 0.8))
-        objective = (col.time_mean((col.tau / half.weight) ** 2) + weights.torque_rate * col.torque_rate()
-                     + weights.force_rate * col.force_rate() + weights.slipping * col.slipping())
-        guess = None
-        if previous is None:
-            s, sd, sdd, duration = generic_guess(half, v)
-            guess = (s, sd, sdd, float(np.clip(duration, 0.31, 0.79)))
-        start = ("the generic guess" if previous is None
-                 else f"the {previous.speed:g} m/s gait on {previous.problem.n_nodes} nodes")
-        who = ("" if fraction == 1.0 else f" of {named}" if fraction == 0.0
-               else f" of a subject {100 * fraction:.0f} % of the way from {named}")
-        where = f"predictive gait{who} at {v:g} m/s on {half.n_nodes} nodes ({weights}), from {start}"
-        if verbose:
-            print(where, flush=True)
-        try:
-            values, stats = solve_from(col, objective, guess, previous, verbose=verbose, warm=True)
-        except ConvergenceError as exc:
-            raise ConvergenceError(f"{where}: {exc}") from exc
-        stats["regularisation"] = dataclasses.asdict(weights)
-        stats["subject_fraction"] = fraction
-        return make_solution("predictive", body, col, values, stats)
+    def solve(half, v, weights, previous, fraction=1.0, body=urdf):
+        return _solve(half, v, weights, previous, fraction, body, named, verbose)
 
-    if n_steps:  # the guess is solved for the reference subject, whose gait is continued to this one's
-        body = body7(reference)
-        half, done = HalfStride(load(body).model, n_nodes=meshes[0].n_nodes), 0.0
+    if start is None:
+        start = reference_start(params.table, n_nodes=meshes[0].n_nodes, regularisation=regularisation,
+                                verbose=verbose)
     else:
-        body, half, done = urdf, meshes[0], 1.0
-    sol = None
-    for weights in regularisation_steps(regularisation):
-        sol = solve(half, START_SPEED, weights, sol, done, body)
+        _check_start(start, body7(reference), meshes[0].n_nodes, regularisation)
+    sol, done = start, (0.0 if n_steps else 1.0)
     step = 1.0 / max(n_steps, 1)
     while done < 1.0:
         fraction = 1.0 if done + step > 1.0 - 1e-9 else done + step

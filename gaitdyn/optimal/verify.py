@@ -4,7 +4,8 @@
   external forces gives the joint torques of the solution and a zero root wrench;
 - :func:`forward_simulation`: Pinocchio's ABA, driven by the solution's joint torques (linear
   between nodes) with the contact model evaluated on Pinocchio's own frame kinematics, integrated
-  from the first node (LSODA, which switches to a stiff method in contact; tight tolerances).
+  from the first node (LSODA, which switches to a stiff method in contact; tight tolerances);
+- :func:`consistency`: both, as ``gaitdyn simulate`` reports them.
 
 Examples
 --------
@@ -104,3 +105,37 @@ def forward_simulation(sol: WalkingSolution, duration: float = 0.2, *, rtol: flo
     angle_err = float(np.rad2deg(np.abs(s_sim[:, 2:] - s_sol[:, 2:]).max()))
     return {"time": out.t, "s": s_sim, "max_angle_error_deg": angle_err,
             "max_position_error_m": float(np.abs(s_sim[:, :2] - s_sol[:, :2]).max())}
+
+
+#: How long the ABA simulation of :func:`consistency` runs from the first node, s.
+ABA_SECONDS = 0.2
+#: The largest angle deviation, over :data:`ABA_SECONDS`, of a solution :func:`consistency` calls
+#: dynamically consistent, deg (the default meshes stay under it: about 0.6-0.9 deg predictive for
+#: the reference male, 0.8 tracking; 40 nodes alone leave the tracking gait by 16 deg).
+ABA_TOLERANCE_DEG = 1.0
+
+
+def consistency(sol: WalkingSolution) -> dict:
+    """Both checks of a solution, as ``gaitdyn simulate`` reports them and writes them to ``summary.json``.
+
+    Returns
+    -------
+    dict
+        ``rnea_torque_max_abs_Nm`` and ``rnea_root_max_abs`` (:func:`rnea_check`: the solution's
+        equations at its nodes), ``aba_seconds``, ``aba_max_angle_error_deg`` and
+        ``aba_max_position_error_m`` (:func:`forward_simulation`: whether its torques, applied to
+        Pinocchio's model between the nodes, reproduce its motion), and ``consistent``: whether
+        the angles stay within :data:`ABA_TOLERANCE_DEG`.
+
+    Examples
+    --------
+    >>> check = consistency(solution)  # doctest: +SKIP
+    >>> check["aba_max_angle_error_deg"] < ABA_TOLERANCE_DEG  # doctest: +SKIP
+    True
+    """
+    rnea = rnea_check(sol)
+    sim = forward_simulation(sol, ABA_SECONDS)
+    return {"rnea_torque_max_abs_Nm": rnea["tau_max_abs_Nm"], "rnea_root_max_abs": rnea["root_max_abs"],
+            "aba_seconds": ABA_SECONDS, "aba_max_angle_error_deg": sim["max_angle_error_deg"],
+            "aba_max_position_error_m": sim["max_position_error_m"],
+            "consistent": bool(sim["max_angle_error_deg"] <= ABA_TOLERANCE_DEG)}
