@@ -1,7 +1,7 @@
 """Benchmark of ``gaitdyn batch``: serial vs the embedded Dask cluster, startup, linear scaling.
 
-Usage: ``python pipelines/bench_batch.py [--trials 200] [--serial 10] [--workers 2] [--cycles 3] [--out DIR]
-[--only PART]`` (parts: ``batch`` = 1-5, ``help`` = 6, ``scaling`` = 7; default all)
+Usage: ``python pipelines/bench_batch.py [--trials 200] [--serial 10] [--workers 2] [--cycles 3] [--repeats 3]
+[--out DIR] [--only PART]`` (parts: ``batch`` = 1-5, ``help`` = 6, ``scaling`` = 7; default all)
 
 1. Two distinct synthetic trials (two subjects and speeds; ``--cycles`` gait cycles each, 3 by
    default: about 3.6 s of walking; the synthetic gait lab allows up to 20, about 24 s), written as C3D,
@@ -10,13 +10,15 @@ Usage: ``python pipelines/bench_batch.py [--trials 200] [--serial 10] [--workers
 3. Like for like: the serial job and the cluster do the same work, :func:`process_trial` on every
    trial (the moments pipeline, its result folder without PNG plots, the per-trial tables), then the
    batch tables and group figures (:func:`gaitdyn.batch.run._collect_tables`), each from a fresh
-   process (module imports included). Serial: a fresh process runs ``--serial`` trials (the first
-   one's extra time is the imports) and, after the cluster run, the batch tables over all of them:
-   its whole job is imports + trials x s/trial + tables. The machine's own limit: two such
-   processes at once, without Dask, each on ``--serial`` trials. Embedded cluster: everything
-   through :func:`run_batch` (cluster start and close included): trials per minute, speed-up, the
-   per-trial overhead (wall x workers / trials minus the serial seconds per trial) split into its
-   fixed part (start, tables, close) and the rest, then the rerun (everything skipped).
+   process (module imports included). Embedded cluster: everything through :func:`run_batch`
+   (cluster start and close included). Serial, right after it: a fresh process runs ``--serial``
+   trials (the first one's extra time is the imports), then the batch tables over the cluster's
+   results: its whole job is imports + trials x s/trial + tables. The machine's own limit: two such
+   processes at once, without Dask, each on ``--serial`` trials. Each of ``--repeats`` repeats
+   (this machine's speed drifts by a third within minutes, so each speed-up is taken against the
+   serial job measured beside it) prints trials per minute, the speed-up, the per-trial overhead
+   (wall x workers / trials minus the serial seconds per trial) split into its fixed part (start,
+   tables, close) and the rest; then the speed-ups' median, and the rerun (everything skipped).
 4. Checks: every trial's ``moments.csv`` byte-identical to its reference, every (trial, side,
    cycle, variable, percent) once in ``cycles.parquet`` and every cycle of every trial there, the
    serial ``group.csv`` byte-identical to the cluster's.
@@ -175,6 +177,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=200)
     ap.add_argument("--serial", type=int, default=10)
+    ap.add_argument("--repeats", type=int, default=3, help="cluster runs, each followed by its serial measurement")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--cycles", type=int, default=3, help="gait cycles per synthetic trial (1-20; 20: about 24 s)")
     ap.add_argument("--long", type=float, default=60.0, help="minutes of the long trial")
@@ -208,36 +211,36 @@ def main() -> None:
     print(machine_load())
 
 
-def print_speed_up(args, report, before: dict, after: dict, pair: list[dict]) -> None:
-    """The serial job (measured before and after the cluster: the mean), the machine's limit, the cluster."""
+def print_speed_up(args, report, serial: dict, pair: list[dict]) -> float:
+    """One repeat's figures: the serial job (measured right after the cluster), the machine's limit, the
+    cluster; returns the whole job's speed-up."""
     n, k = len(report.processed), args.serial
-    serial = {key: statistics.mean((before[key], after[key])) for key in ("imports", "per_trial")}
     ceiling = 2 * serial["per_trial"] / statistics.mean(c["per_trial"] for c in pair)
-    print(f"serial, one fresh process ({k} trials; before, after the cluster): imports {before['imports']:.2f}, "
-          f"{after['imports']:.2f} s, then {before['per_trial']:.3f}, {after['per_trial']:.3f} s/trial")
     each = ", ".join(f"{c['per_trial']:.3f}" for c in pair)
-    print(f"two such processes at once, no Dask (before, after): {each} s/trial each: this machine's limit for "
-          f"the trials, {ceiling:.2f}x")
+    print(f"  serial, one fresh process: imports {serial['imports']:.2f} s, then {serial['per_trial']:.3f} s/trial "
+          f"({k} trials); two such processes at once, no Dask: {each} s/trial each: this machine's limit for the "
+          f"trials, {ceiling:.2f}x")
     wall, ph = report.seconds, report.phases
     serial_trials = serial["imports"] + n * serial["per_trial"]
-    serial_job = serial_trials + after["tables"]
-    print(f"serial job, {n} trials: {serial['imports']:.1f} s imports + {n} x {serial['per_trial']:.3f} s + "
-          f"{after['tables']:.1f} s tables = {serial_job:.1f} s = {60 * n / serial_job:.1f} trials/min")
-    print(f"embedded cluster, {args.workers} workers: {n} trials in {wall:.1f} s = {60 * n / wall:.1f} trials/min, "
+    serial_job = serial_trials + serial["tables"]
+    print(f"  serial job, {n} trials: {serial['imports']:.1f} s imports + {n} x {serial['per_trial']:.3f} s + "
+          f"{serial['tables']:.1f} s tables = {serial_job:.1f} s = {60 * n / serial_job:.1f} trials/min")
+    print(f"  embedded cluster, {args.workers} workers: {n} trials in {wall:.1f} s = {60 * n / wall:.1f} trials/min, "
           f"speed-up {serial_job / wall:.2f}x (start {ph['start']:.1f} s, trials {ph['trials']:.1f} s, tables "
           f"{ph['tables']:.1f} s, close {ph['close']:.1f} s)")
     fixed = (ph["start"] + ph["tables"] + ph["close"]) * args.workers / n
     overhead = wall * args.workers / n - serial["per_trial"]
     worker_s = statistics.median(o.seconds for o in report.processed)
-    print(f"trials alone (imports included): serial {serial_trials:.1f} s, cluster {ph['trials']:.1f} s, speed-up "
+    print(f"  trials alone (imports included): serial {serial_trials:.1f} s, cluster {ph['trials']:.1f} s, speed-up "
           f"{serial_trials / ph['trials']:.2f}x; a worker's median {worker_s:.3f} s/trial")
-    print(f"per-trial overhead: {overhead:.3f} s/trial (wall x workers / trials - serial s/trial), of which "
+    print(f"  per-trial overhead: {overhead:.3f} s/trial (wall x workers / trials - serial s/trial), of which "
           f"{fixed:.3f} fixed (start, tables, close) and {overhead - fixed:.3f} in the trials (imports, scheduling, "
           f"the cores' contention)")
+    return serial_job / wall
 
 
 def bench_cluster(args, root: Path, distinct: dict) -> None:
-    """Parts 2-4: serial vs embedded cluster over copies of the distinct trials, and the checks."""
+    """Parts 2-4: serial vs embedded cluster over copies of the distinct trials, ``--repeats`` times, and the checks."""
     import pyarrow.parquet as pq
 
     from gaitdyn.batch.run import run_batch
@@ -261,26 +264,27 @@ def bench_cluster(args, root: Path, distinct: dict) -> None:
     k = args.serial
     ref_cycles = {name: len(compute_moments(c3d).cycles) for name, c3d in distinct.items()}
 
-    (before,) = run_children(manifest, root, [(0, k, None)])
-    duration = json.loads((root / "serial0" / trials[0].trial / "summary.json").read_text())["duration_s"]
-    print(f"like for like: serial and cluster both run process_trial on each trial (moments, result folder without "
-          f"PNG plots, per-trial tables), then the batch tables and group figures, each from a fresh process "
-          f"(imports included); trials of {args.cycles} gait cycles ({duration:.1f} s of walking)")
-    pair = run_children(manifest, root, [(0, k, None), (k + 1, k, None)])
-
-    out = root / "batch"
-    shutil.rmtree(out, ignore_errors=True)
-    report = run_batch(trials, out, plots=False, workers=args.workers, progress=False, say=print)
-    assert not report.failed, report.failed
-
-    farm = root / "serial_tables"  # the cluster's trial folders, linked: the serial tables over the same results
-    shutil.rmtree(farm, ignore_errors=True)
-    farm.mkdir()
-    for subject in sorted({t.trial.split("/")[0] for t in trials}):
-        (farm / subject).symlink_to((out / subject).resolve(), target_is_directory=True)
-    (after,) = run_children(manifest, root, [(0, k, farm)])  # the serial trials again, then the tables
-    pair += run_children(manifest, root, [(0, k, None), (k + 1, k, None)])
-    print_speed_up(args, report, before, after, pair)
+    out, farm = root / "batch", root / "serial_tables"  # farm: the cluster's trial folders, linked
+    speed_ups = []
+    for repeat in range(1, args.repeats + 1):
+        shutil.rmtree(out, ignore_errors=True)
+        report = run_batch(trials, out, plots=False, workers=args.workers, progress=False, say=print)
+        assert not report.failed, report.failed
+        shutil.rmtree(farm, ignore_errors=True)
+        farm.mkdir()
+        for subject in sorted({t.trial.split("/")[0] for t in trials}):
+            (farm / subject).symlink_to((out / subject).resolve(), target_is_directory=True)
+        (serial,) = run_children(manifest, root, [(0, k, farm)])  # serial trials, then the tables over the same results
+        pair = run_children(manifest, root, [(0, k, None), (k + 1, k, None)])
+        if repeat == 1:
+            duration = json.loads((root / "serial0" / trials[0].trial / "summary.json").read_text())["duration_s"]
+            print(f"like for like: serial and cluster both run process_trial on each trial (moments, result folder "
+                  f"without PNG plots, per-trial tables), then the batch tables and group figures, each from a fresh "
+                  f"process (imports included); trials of {args.cycles} gait cycles ({duration:.1f} s of walking)")
+        print(f"repeat {repeat} of {args.repeats}:")
+        speed_ups.append(print_speed_up(args, report, serial, pair))
+    print(f"speed-up of the whole job over {args.repeats} repeat(s): "
+          f"{', '.join(f'{x:.2f}' for x in speed_ups)}x; median {statistics.median(speed_ups):.2f}x")
     rerun = run_batch(trials, out, plots=False, workers=args.workers, progress=False, say=print)
     print(f"rerun: {len(rerun.skipped)} skipped, {len(rerun.processed)} processed, {rerun.seconds:.1f} s")
 
