@@ -196,7 +196,7 @@ def test_simulate_writes_the_solution(tmp_path, capsys, reference):
     assert re.search(r"tracking gait: Solve_Succeeded in \d+ iterations on 40 nodes, [\d.]+ s;", text)
     # 40 nodes do not resolve the contact: the ABA simulation driven by their torques leaves them by
     # about 16 deg within 0.2 s (README), which the console and summary.json say instead of keeping silent
-    line = re.search(r"dynamic consistency \(Pinocchio\): RNEA gives the torques to (\S+) N m; ABA, driven by "
+    line = re.search(r"dynamic consistency \(Pinocchio\): RNEA reproduces the torques to (\S+) N m; ABA, driven by "
                      r"them, follows the angles within ([\d.]+) deg over 0.2 s\n", text)
     assert line and float(line[1]) < 1e-6 and float(line[2]) > 5.0
     warning = [w for w in captured.err.splitlines() if w.startswith("warning:")]

@@ -93,18 +93,32 @@ def consistency_line(check: dict) -> str:
     Examples
     --------
     >>> consistency_line({"rnea_torque_max_abs_Nm": 2e-13, "aba_max_angle_error_deg": 0.61, "aba_seconds": 0.2})
-    'dynamic consistency (Pinocchio): RNEA gives the torques to 2e-13 N m; ABA, driven by them, follows the \
+    'dynamic consistency (Pinocchio): RNEA reproduces the torques to 2e-13 N m; ABA, driven by them, follows the \
 angles within 0.61 deg over 0.2 s'
     """
-    return (f"dynamic consistency (Pinocchio): RNEA gives the torques to {check['rnea_torque_max_abs_Nm']:.2g} N m; "
-            f"ABA, driven by them, follows the angles within {check['aba_max_angle_error_deg']:.2f} deg over "
-            f"{check['aba_seconds']:g} s")
+    return (f"dynamic consistency (Pinocchio): RNEA reproduces the torques to "
+            f"{check['rnea_torque_max_abs_Nm']:.2g} N m; ABA, driven by them, follows the angles within "
+            f"{check['aba_max_angle_error_deg']:.2f} deg over {check['aba_seconds']:g} s")
 
 
 def inconsistency_warning(check: dict) -> str:
-    """What a solution whose forward simulation leaves it (``consistent`` false) means, and what to do."""
-    from gaitdyn.optimal.verify import ABA_TOLERANCE_DEG
+    """What a solution that fails a check of :func:`gaitdyn.optimal.verify.consistency` means, and what to do.
 
+    Examples
+    --------
+    >>> check = {"rnea_torque_max_abs_Nm": 1e-13, "rnea_root_max_abs": 1e-9, "aba_max_angle_error_deg": 16.48,
+    ...          "aba_seconds": 0.2}
+    >>> inconsistency_warning(check)[:85]
+    'the forward simulation leaves the solution by 16.5 deg within 0.2 s (more than 1 deg)'
+    >>> inconsistency_warning({**check, "rnea_root_max_abs": 0.02})[:69]
+    "RNEA at the nodes is 0.02 off the solution's torques or a free pelvis"
+    """
+    from gaitdyn.optimal.verify import ABA_TOLERANCE_DEG, RNEA_TOLERANCE
+
+    rnea = max(check["rnea_torque_max_abs_Nm"], check["rnea_root_max_abs"])
+    if rnea > RNEA_TOLERANCE:
+        return (f"RNEA at the nodes is {rnea:.2g} off the solution's torques or a free pelvis (more than "
+                f"{RNEA_TOLERANCE:g}): the solution does not satisfy its own equations of motion; do not use it")
     return (f"the forward simulation leaves the solution by {check['aba_max_angle_error_deg']:.1f} deg within "
             f"{check['aba_seconds']:g} s (more than {ABA_TOLERANCE_DEG:g} deg): the collocation mesh does not resolve "
             "this gait's dynamics, and its torques and forces are those of the discretised problem; solve on more "

@@ -113,6 +113,9 @@ ABA_SECONDS = 0.2
 #: dynamically consistent, deg (the default meshes stay under it: about 0.6-0.9 deg predictive for
 #: the reference male, 0.8 tracking; 40 nodes alone leave the tracking gait by 16 deg).
 ABA_TOLERANCE_DEG = 1.0
+#: The largest RNEA residual (joint torques, N m; root force, N, and moment, N m) at the nodes of a
+#: solution :func:`consistency` calls consistent: IPOPT's constraint tolerance leaves 1e-13 to 1e-8.
+RNEA_TOLERANCE = 1e-6
 
 
 def consistency(sol: WalkingSolution) -> dict:
@@ -125,7 +128,7 @@ def consistency(sol: WalkingSolution) -> dict:
         equations at its nodes), ``aba_seconds``, ``aba_max_angle_error_deg`` and
         ``aba_max_position_error_m`` (:func:`forward_simulation`: whether its torques, applied to
         Pinocchio's model between the nodes, reproduce its motion), and ``consistent``: whether
-        the angles stay within :data:`ABA_TOLERANCE_DEG`.
+        RNEA stays within :data:`RNEA_TOLERANCE` and the angles within :data:`ABA_TOLERANCE_DEG`.
 
     Examples
     --------
@@ -135,7 +138,8 @@ def consistency(sol: WalkingSolution) -> dict:
     """
     rnea = rnea_check(sol)
     sim = forward_simulation(sol, ABA_SECONDS)
+    consistent = max(rnea.values()) <= RNEA_TOLERANCE and sim["max_angle_error_deg"] <= ABA_TOLERANCE_DEG
     return {"rnea_torque_max_abs_Nm": rnea["tau_max_abs_Nm"], "rnea_root_max_abs": rnea["root_max_abs"],
             "aba_seconds": ABA_SECONDS, "aba_max_angle_error_deg": sim["max_angle_error_deg"],
             "aba_max_position_error_m": sim["max_position_error_m"],
-            "consistent": bool(sim["max_angle_error_deg"] <= ABA_TOLERANCE_DEG)}
+            "consistent": bool(consistent)}
