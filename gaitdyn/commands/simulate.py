@@ -15,7 +15,9 @@ EXAMPLE = ("Examples: gaitdyn simulate --height 1.80 --mass 72.6 --sex male --sp
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="walking by optimal control: track Winter's stride or predict (min effort)",
                        description="Solve a periodic body7 gait by direct collocation (CasADi, IPOPT) and write "
-                       "the trajectory, joint torques, per-foot GRF and CoP, plots and a replay. " + EXAMPLE)
+                       "the trajectory, joint torques, per-foot GRF and CoP, plots and a replay; the solution is "
+                       "checked with Pinocchio (RNEA at the nodes, an ABA forward simulation over 0.2 s), on the "
+                       "console and in summary.json, with a warning when ABA leaves it by more than 1 deg. " + EXAMPLE)
     p.add_argument("--height", type=float, required=True, help="body height, m")
     p.add_argument("--mass", type=float, required=True, help="body mass, kg")
     p.add_argument("--sex", choices=("male", "female"), required=True)
