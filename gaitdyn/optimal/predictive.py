@@ -218,10 +218,8 @@ def subject_steps(target, reference=None, step: float = SUBJECT_STEP) -> int:
     ...                                                 (1.65, 60.0, "female"))]
     [0, 1, 4]
     """
-    from gaitdyn.anthropometry import segment_parameters
-
     if reference is None:
-        reference = segment_parameters(*REFERENCE_SUBJECT, table=target.table)
+        reference = _reference(target.table)[0]
     change = np.abs(np.log(_body_parameters(target) / _body_parameters(reference))).max()
     return int(np.ceil(change / np.log1p(step) - 1e-9))
 
@@ -308,14 +306,15 @@ def reference_start(table: str = "de_leva", *, n_nodes: int = 40, regularisation
 def _check_start(start: WalkingSolution, body: str, n_nodes: int, regularisation: Regularisation) -> None:
     """Refuse a ``start`` that is not :func:`reference_start`'s gait for this continuation."""
     stats, weights = start.stats, dataclasses.asdict(regularisation)
-    found = {"the reference subject's body": start.urdf == body, f"{n_nodes} nodes": start.problem.n_nodes == n_nodes,
+    found = {"a predictive gait": start.kind == "predictive", "the reference subject's body": start.urdf == body,
+             f"{n_nodes} nodes": start.problem.n_nodes == n_nodes,
              f"{START_SPEED:g} m/s": abs(start.speed - START_SPEED) < 1e-9,
              f"the weights ({regularisation})": np.allclose(  # the last step's exp(log(w)), to rounding
                  [stats.get("regularisation", {}).get(k, np.nan) for k in weights], list(weights.values()),
                  rtol=1e-12, atol=0.0)}
     wrong = [what for what, ok in found.items() if not ok]
-    if start.kind != "predictive" or wrong:
-        raise ModelError(f"start is not this gait's start: it lacks {', '.join(wrong) or 'a predictive gait'}; "
+    if wrong:
+        raise ModelError(f"start is not this gait's start: it lacks {', '.join(wrong)}; "
                          f"give reference_start(n_nodes={n_nodes}, regularisation=...) of the same table and weights")
 
 
